@@ -63,29 +63,31 @@ launch:
     name: config
     value: $(find-pkg-share rig_bringup)/config
 
-# The simulator waits for this many subscribers of /rig/probes before its first
-# block (reliable volatile topics give late joiners nothing): the analyzer, plus
-# the recorder and the Rerun bridge when they run.
-- let: {name: audience, value: "1"}
+# The rig nodes of this launch, given to each node as `peers`: a node is ready when
+# its endpoints are matched with every peer that takes or gives the same topic
+# (rig_nodes/contract.py), and the simulator starts sim time only when every peer
+# has said so (reliable volatile topics give late joiners nothing).
+- let: {name: peer_speed_command, value: ""}
+- group:
+    if: $(var speed_command)
+    scoped: false
+    children:
+    - let: {name: peer_speed_command, value: speed_command}
+- let: {name: peer_recorder, value: ""}
 - group:
     if: $(var record)
     scoped: false
     children:
-    - let: {name: audience, value: "2"}
-    - group:
-        if: $(var viz)
-        scoped: false
-        children:
-        - let: {name: audience, value: "3"}
+    - let: {name: peer_recorder, value: recorder}
+- let: {name: peer_rerun_bridge, value: ""}
 - group:
-    unless: $(var record)
+    if: $(var viz)
     scoped: false
     children:
-    - group:
-        if: $(var viz)
-        scoped: false
-        children:
-        - let: {name: audience, value: "2"}
+    - let: {name: peer_rerun_bridge, value: rerun_bridge}
+- let:
+    name: peers
+    value: simulator $(var peer_speed_command) analyzer $(var peer_recorder) $(var peer_rerun_bridge)
 
 - push-ros-namespace:
     namespace: rig
@@ -103,7 +105,9 @@ launch:
     - {name: rotor_config, value: $(var rotor_config)}
     - {name: duration_s, value: $(var duration)}
     - {name: seed, value: $(var seed)}
-    - {name: min_subscribers, value: $(var audience)}
+    - {name: peers, value: $(var peers)}
+    # A run with an end (schedule or duration) ends the launch when the simulator is done.
+    on_exit: shutdown
 
 - node:
     if: $(var speed_command)
@@ -113,6 +117,7 @@ launch:
     output: screen
     param:
     - from: $(var config)/speed_node.yaml
+    - {name: peers, value: $(var peers)}
 
 - node:
     pkg: rig_bringup
@@ -121,6 +126,7 @@ launch:
     output: screen
     param:
     - from: $(var config)/analyzer.yaml
+    - {name: peers, value: $(var peers)}
 
 - node:
     if: $(var record)
@@ -133,6 +139,7 @@ launch:
     # No parameter file yet: the recorder's defaults (all topics, no compression).
     param:
     - {name: output, value: $(var bag)}
+    - {name: peers, value: $(var peers)}
 
 - node:
     if: $(var viz)
@@ -142,3 +149,4 @@ launch:
     output: screen
     param:
     - from: $(var config)/rerun_bridge.yaml
+    - {name: peers, value: $(var peers)}

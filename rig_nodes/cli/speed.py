@@ -18,6 +18,8 @@ from collections.abc import Callable, Iterator
 from rig_nodes.errors import RigError
 
 DEFAULT_NAMESPACE = "/rig"
+#: A command or request not answered within this long is sent again, s.
+RESEND_S = 1.0
 
 
 def register(subparsers) -> None:
@@ -134,33 +136,46 @@ class RosSession:
         from rcl_interfaces.srv import GetParameters
         service = f"{namespace.rstrip('/')}/speed_command/get_parameters"
         client = self.node.create_client(GetParameters, service)
-        if not self.spin_until(client.service_is_ready, timeout):
+        answer = self.call(client, GetParameters.Request(names=["hp_ratio"]), timeout,
+                           f"the speed node's hp_ratio ({service})")
+        if answer is None:
             raise RigError(no_node_message(namespace, timeout, f"service {service}"))
-        future = client.call_async(GetParameters.Request(names=["hp_ratio"]))
-        if not self.spin_until(future.done, timeout) or not future.result().values:
-            raise RigError(f"the speed node did not report hp_ratio within {timeout:g} s")
-        return float(future.result().values[0].double_value)
+        if not answer.values:
+            raise RigError(f"the speed node did not report hp_ratio on {service}")
+        return float(answer.values[0].double_value)
 
     def send_command(self, namespace: str, data: list[float], tag: str, timeout: float,
                      wait_reached: bool) -> int:
+        """Send one command once the speed node is matched both ways; resend it until the
+        node acknowledges it (a command is idempotent: the same target and rate from
+        wherever the setpoint is), so no command is lost to discovery."""
         from rig_interfaces.msg import ScheduleState
         from std_msgs.msg import Float64MultiArray
         ns = namespace.rstrip("/")
         topic = f"{ns}/speed_command"
         pub = self.node.create_publisher(Float64MultiArray, topic, 10)
         replies: list = []
+        heard: list = []
 
         def on_state(msg) -> None:
+            heard.append(True)
             if msg.message.startswith(tag + ":"):
                 replies.append(msg)
 
-        self.node.create_subscription(ScheduleState, f"{ns}/schedule_state", on_state, 10)
-        if not self.spin_until(lambda: pub.get_subscription_count() > 0, timeout):
-            raise RigError(no_node_message(namespace, timeout, f"subscriber of {topic}"))
-        pub.publish(Float64MultiArray(data=data))
-        if not self.spin_until(lambda: bool(replies), timeout):
-            raise RigError(f"{tag}: sent, but the speed node did not acknowledge it on "
-                           f"{ns}/schedule_state within {timeout:g} s")
+        state_topic = f"{ns}/schedule_state"
+        sub = self.node.create_subscription(ScheduleState, state_topic, on_state, 10)
+        self.wait_matched(timeout, [
+            (lambda: pub.get_subscription_count() > 0, f"subscriber of {topic}"),
+            (lambda: sub.get_publisher_count() > 0, f"publisher of {state_topic}"),
+            (lambda: bool(heard), f"message on {state_topic}")], namespace)
+        deadline = time.monotonic() + timeout
+        while not replies:
+            pub.publish(Float64MultiArray(data=data))
+            if self.spin_until(lambda: bool(replies), min(RESEND_S, timeout)):
+                break
+            if time.monotonic() > deadline:
+                raise RigError(f"{tag}: sent, but the speed node did not acknowledge it on "
+                               f"{state_topic} within {timeout:g} s")
         reply = replies[-1]
         if reply.state == ScheduleState.STATE_REJECTED:
             print(f"rig speed: {reply.message}")
@@ -171,6 +186,30 @@ class RosSession:
             print(replies[-1].message)
             return 0 if replies[-1].state == ScheduleState.STATE_DONE else 1
         return 0
+
+    def wait_matched(self, timeout: float, conditions: list[tuple[Callable[[], bool], str]],
+                     namespace: str) -> None:
+        """Spin until every condition holds (both directions of the pairs a command uses:
+        discovery is neither instant nor symmetric); RigError naming the first that did
+        not within ``timeout`` s."""
+        if self.spin_until(lambda: all(ok() for ok, _ in conditions), timeout):
+            return
+        missing = next(what for ok, what in conditions if not ok())
+        raise RigError(no_node_message(namespace, timeout, missing))
+
+    def call(self, client, request, timeout: float, what: str):
+        """A service call that survives a request or response lost to discovery: re-sent
+        every RESEND_S until answered (the rig's services are idempotent queries)."""
+        if not self.spin_until(client.service_is_ready, timeout):
+            return None
+        deadline = time.monotonic() + timeout
+        while True:
+            future = client.call_async(request)
+            if self.spin_until(future.done, min(RESEND_S, timeout)):
+                return future.result()
+            client.remove_pending_request(future)
+            if time.monotonic() > deadline:
+                raise RigError(f"{what}: no answer within {timeout:g} s")
 
 
 def no_node_message(namespace: str, timeout: float, what: str) -> str:

@@ -30,12 +30,16 @@ DISCOVERY_VARIABLES = (
 
 
 class GraphWatcher:
-    """``with GraphWatcher(env) as graph: graph.node_names()`` -> {"/rig/simulator", ...}."""
+    """``with GraphWatcher(env) as graph: graph.node_names()`` -> {"/rig/simulator", ...};
+    ``graph.ready_names()``: the rig nodes that have announced they are wired up
+    (`rig_nodes.nodes.readiness`)."""
 
     def __init__(self, env: Mapping[str, str]):
         self.env = dict(env)
         self._context = None
         self._node = None
+        self._executor = None
+        self._ready: set[str] = set()
 
     def __enter__(self) -> "GraphWatcher":
         for key in DISCOVERY_VARIABLES:
@@ -53,7 +57,26 @@ class GraphWatcher:
                    signal_handler_options=SignalHandlerOptions.NO)
         self._node = rclpy.create_node(f"_rig_launch_{os.getpid()}", context=self._context,
                                        start_parameter_services=False, enable_rosout=False)
+        from rclpy.executors import SingleThreadedExecutor
+        from std_msgs.msg import String
+
+        from rig_nodes.contract import READY_TOPIC
+        from rig_nodes.nodes.readiness import READY_LISTEN_QOS
+        self._node.create_subscription(String, READY_TOPIC,
+                                       lambda msg: self._ready.add(msg.data),
+                                       READY_LISTEN_QOS)
+        self._executor = SingleThreadedExecutor(context=self._context)
+        self._executor.add_node(self._node)
         return self
+
+    def ready_names(self) -> set[str]:
+        """Fully qualified names of the nodes that said they are ready, so far."""
+        for _ in range(100):           # take what arrived, without waiting
+            before = len(self._ready)
+            self._executor.spin_once(timeout_sec=0)
+            if len(self._ready) == before:
+                break
+        return set(self._ready)
 
     def node_names(self) -> set[str]:
         """Fully qualified names of the nodes discovered so far."""
@@ -61,6 +84,9 @@ class GraphWatcher:
                 for name, namespace in self._node.get_node_names_and_namespaces()}
 
     def __exit__(self, *exc) -> None:
+        if self._executor is not None:
+            self._executor.shutdown()
+            self._executor = None
         if self._node is not None:
             self._node.destroy_node()
             self._node = None

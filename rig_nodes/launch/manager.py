@@ -36,6 +36,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import TextIO
 
+from rig_nodes.contract import NAMESPACE, RIG_NODES
 from rig_nodes.errors import ConfigError, RigError
 from rig_nodes.launch.description import LaunchDescription, ProcessSpec
 from rig_nodes.launch.output import LaunchOutput
@@ -53,6 +54,10 @@ DEFAULT_UP_TIMEOUT = 120.0
 POLL_S = 0.05
 #: Time given to the output readers to pass on a process's last lines, s.
 OUTPUT_DRAIN_S = 2.0
+#: The launcher's line when the whole launch is ready (`rig launch --wait-ready`).
+READY_LINE = "rig ready"
+#: Nodes that announce when they are wired up; any other node is ready when in the graph.
+_RIG_FQNS = frozenset(f"{NAMESPACE}/{name}" for name in RIG_NODES)
 
 
 class LaunchError(RigError):
@@ -171,50 +176,69 @@ class Launch:
             self.output.note(f"{proc.label} command: {' '.join(argv)}", to_screen=False)
 
     def wait_until_up(self, timeout: float) -> None:
-        """Return when every named node is in the ROS graph (or has already ended cleanly).
+        """Return when the launch is ready: every named node in the ROS graph, and every
+        rig node (`rig_nodes.contract.RIG_NODES` in /rig) wired up with its peers, as it
+        announces itself (`rig_nodes.nodes.readiness`). A node that already ended
+        cleanly counts as ready (a short batch run).
 
-        Raises LaunchError when a process fails first or ``timeout`` s pass;
-        returns early when a stop was requested. Nothing is stopped here.
+        Raises LaunchError naming what did not appear when a process fails first or
+        ``timeout`` s pass; returns early when a stop was requested. Nothing is stopped
+        here. Prints "all nodes are up", then "rig ready: ..." (what `rig launch
+        --wait-ready` waits for).
         """
         timeout = number("timeout", timeout, low=0, low_open=True, unit="s")
-        waiting = {p.label: p for p in self._processes
-                   if p.spec.node is not None and p.spec.node.fqn is not None and not p.up}
-        for proc in self._processes:
-            if proc.label not in waiting:
+        named = [p for p in self._processes
+                 if p.spec.node is not None and p.spec.node.fqn is not None]
+        if not named or self._graph is None:
+            for proc in self._processes:
                 proc.up = proc.running()
-        if not waiting or self._graph is None:
             return
-        deadline = time.monotonic() + timeout
+        t0 = time.monotonic()
+        deadline = t0 + timeout
+        in_graph = {p.label: p for p in named if not p.up}
+        wired = {p.label: p for p in named if p.spec.node.fqn in _RIG_FQNS}
         try:
-            while waiting and self._stop_reason is None:
-                seen = self._graph.node_names()
-                for label, proc in list(waiting.items()):
-                    if proc.spec.node.fqn in seen:
-                        proc.up = True
-                        del waiting[label]
-                        self.output.note(f"{label} is up ({proc.spec.node.fqn}, "
-                                         f"{time.monotonic() - proc.started_at:.1f} s after "
-                                         "start)")
+            while (in_graph or wired) and self._stop_reason is None:
+                self._note_progress(in_graph, self._graph.node_names(), "up")
+                if not in_graph:
+                    self._note_progress(wired, self._graph.ready_names(), "wired up")
                 self._supervise()
-                for label, proc in list(waiting.items()):
-                    if proc.exit_seen:
-                        result = proc.result()
-                        if result.failed:
-                            raise LaunchError(f"{label} ended before it came up: "
-                                              f"{result.reason}")
-                        del waiting[label]       # a short run that finished cleanly
-                if not waiting:
+                for waiting in (in_graph, wired):
+                    for label, proc in list(waiting.items()):
+                        if proc.exit_seen:
+                            result = proc.result()
+                            if result.failed:
+                                raise LaunchError(f"{label} ended before it was ready: "
+                                                  f"{result.reason}")
+                            del waiting[label]     # a short run that finished cleanly
+                if not in_graph and not wired:
                     break
                 if time.monotonic() > deadline:
-                    missing = ", ".join(f"{p.label} ({p.spec.node.fqn})" for p in
-                                        waiting.values())
-                    raise LaunchError(f"not in the ROS graph after {timeout:g} s: {missing} "
-                                      f"(domain {self.env.get('ROS_DOMAIN_ID', '0')})")
+                    raise LaunchError(self._not_ready_text(in_graph, wired, timeout))
                 time.sleep(POLL_S)
         finally:
             self._close_graph()     # one DDS participant fewer on the domain
         if self._stop_reason is None:
             self.output.note("all nodes are up")
+            self.output.note(f"{READY_LINE}: {', '.join(p.label for p in named)} "
+                             f"({time.monotonic() - t0:.1f} s)")
+
+    def _note_progress(self, waiting: dict, seen: set[str], what: str) -> None:
+        for label, proc in list(waiting.items()):
+            if proc.spec.node.fqn in seen:
+                proc.up = True
+                del waiting[label]
+                self.output.note(f"{label} is {what} ({proc.spec.node.fqn}, "
+                                 f"{time.monotonic() - proc.started_at:.1f} s after start)")
+
+    def _not_ready_text(self, in_graph: dict, wired: dict, timeout: float) -> str:
+        domain = self.env.get("ROS_DOMAIN_ID", "0")
+        if in_graph:
+            missing = ", ".join(f"{p.label} ({p.spec.node.fqn})" for p in in_graph.values())
+            return f"not in the ROS graph after {timeout:g} s: {missing} (domain {domain})"
+        missing = ", ".join(p.label for p in wired.values())
+        return (f"not wired up with their peers after {timeout:g} s: {missing} (domain "
+                f"{domain}; their logs say what they wait for)")
 
     def request_stop(self, reason: str) -> None:
         """Ask the supervision loop to stop everything (safe from a signal handler)."""

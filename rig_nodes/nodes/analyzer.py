@@ -57,6 +57,7 @@ from rig_nodes.analysis.result import OrderTrackResult  # noqa: E402
 from rig_nodes.errors import RigError  # noqa: E402
 from rig_nodes.msgs import OrderTrackArrayEncoder, decode_sample_block, stamp_fields  # noqa: E402
 from rig_nodes.nodes import bag_ros  # noqa: E402
+from rig_nodes.nodes.readiness import Readiness  # noqa: E402
 
 NODE_NAME = "analyzer"
 DEFAULT_NAMESPACE = "rig"
@@ -153,6 +154,12 @@ class Analyzer(Node):
         self.subs = {}
         for kind, topic in TOPICS.items():
             self._subscribe(kind, topic, qos)
+        # Wired up (rig_nodes/nodes/readiness.py) when the simulator's blocks come in and
+        # the recorder and the bridge take the tracks; the simulator starts only then.
+        self.readiness = Readiness(self, bag_ros.declare(self, "peers", ""), {
+            self.resolve_topic_name("order_tracks"): self.tracks_pub,
+            **{self.resolve_topic_name(t): self.subs[k] for k, t in TOPICS.items()}})
+        self.readiness.announce_when_matched()
         self.get_logger().info(
             f"ready: tracking {', '.join(o.name for o in self.p.orders)} from "
             f"{self.resolve_topic_name('probes')} + {self.resolve_topic_name('shaft_block')}, "

@@ -40,6 +40,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 
 from rig_nodes.errors import RigError  # noqa: E402
 from rig_nodes.nodes import bag_ros  # noqa: E402
+from rig_nodes.nodes.readiness import Readiness  # noqa: E402
 from rig_nodes.viz.blueprint import RigLayout, default_blueprint  # noqa: E402
 from rig_nodes.viz.bridge_config import PARAM_DEFAULTS, parse_bridge_config  # noqa: E402
 from rig_nodes.viz.live import TOPICS, LiveBridgeCore  # noqa: E402
@@ -80,6 +81,10 @@ class RerunBridge(Node):
         self._rig_subscriptions = [self._subscribe(rel, type_name, qos)
                                for rel, type_name in TOPICS.items()]
         self._diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.readiness = Readiness(self, bag_ros.declare(self, "peers", ""), {
+            self.resolve_topic_name(rel): sub
+            for rel, sub in zip(TOPICS, self._rig_subscriptions)})
+        self.readiness.announce_when_matched()
         self.create_timer(c.flush_period_s, self._flush)
         self.create_timer(c.diagnostics_period_s, self._report)
         self._flush_ms = 0.0

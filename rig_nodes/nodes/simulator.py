@@ -51,6 +51,7 @@ from rig_nodes.model.config import load_rotor_config  # noqa: E402
 from rig_nodes.model.modal import RAD_S_PER_RPM  # noqa: E402
 from rig_nodes.model.registry import build_model, model_names  # noqa: E402
 from rig_nodes.model.unbalance import default_unbalances  # noqa: E402
+from rig_nodes.nodes.readiness import Readiness  # noqa: E402
 from rig_nodes.msgs import stamp_fields  # noqa: E402
 from rig_nodes.msgs import SampleBlockEncoder  # noqa: E402
 from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS, Simulator, sim_config  # noqa: E402
@@ -70,6 +71,7 @@ NODE_PARAMS = {
     "ack_every_blocks": 50,    # batch flow control: wait for subscribers' acks this often
     "min_subscribers": 0,      # batch: wait until this many subscribers took /rig/probes ...
     "subscriber_timeout_s": 30.0,  # ... but start anyway after this long (with a warning)
+    "peers": "",               # the rig nodes launched with it: wait until wired up with them
     "diagnostics_period_s": 1.0,
 }
 # Reliable with room for a burst: in batch mode the node waits for acks every
@@ -110,7 +112,14 @@ class SimulatorNode(Node):
         self.kp_pub = self.create_publisher(KeyphasorEvents, "keyphasor", DATA_QOS)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.create_subscription(JointState, "speed_setpoint", self._on_setpoint, 10)
+        setpoint_sub = self.create_subscription(JointState, "speed_setpoint", self._on_setpoint,
+                                                10)
+        self.readiness = Readiness(self, p["peers"], {
+            **{self.resolve_topic_name(name): pub for name, pub in self.pub.items()},
+            self.resolve_topic_name("shafts"): self.joint_pub,
+            self.resolve_topic_name("keyphasor"): self.kp_pub,
+            "/clock": self.clock_pub,
+            self.resolve_topic_name("speed_setpoint"): setpoint_sub})
         self.channels = {
             "probes": ([c.name for c in self.system.probe_channels], ["um"] * len(self.system.probe_channels)),
             "bearing_forces": ([c.name for c in self.system.bearing_channels], ["N"] * len(self.system.bearing_channels)),
@@ -153,27 +162,40 @@ class SimulatorNode(Node):
         p["diagnostics_period_s"] = v.positive("diagnostics_period_s", p["diagnostics_period_s"], "s")
         p["min_subscribers"] = v.number("min_subscribers", p["min_subscribers"], low=0, high=100,
                                         integer=True)
-        p["subscriber_timeout_s"] = v.non_negative("subscriber_timeout_s",
-                                                   p["subscriber_timeout_s"], "s")
+        p["subscriber_timeout_s"] = v.number("subscriber_timeout_s", p["subscriber_timeout_s"],
+                                             low=0.0, high=3600.0, unit="s")
+        if not isinstance(p["peers"], str):
+            raise v.fail("peers", p["peers"], "must be a string of rig node names")
         return p
 
     def wait_for_audience(self) -> None:
-        """Batch runs: do not publish the first blocks into the void while the
-        recorder or analyzer is still being discovered (reliable, volatile QoS
-        delivers nothing to late joiners)."""
-        want = self.p["min_subscribers"]
-        if not want:
-            return
+        """Sim time starts only when the rig is wired up: every publisher of this node
+        matched with its takers among the peers, and every peer announced ready (so
+        their own outputs, e.g. the analyzer's order tracks, are matched with the
+        recorder too). Reliable volatile QoS gives late joiners nothing, so without
+        this the start of the run would be lost to whoever was discovered late."""
         deadline = time.monotonic() + self.p["subscriber_timeout_s"]
-        while self.pub["probes"].get_subscription_count() < want:
+        while rclpy.ok():
+            missing = self._not_wired()
+            if not missing:
+                break
             if time.monotonic() > deadline:
                 self.get_logger().warning(
-                    f"starting with {self.pub['probes'].get_subscription_count()} of {want} "
-                    f"subscribers after {self.p['subscriber_timeout_s']:g} s")
-                return
-            time.sleep(0.05)
-        # Matched on probes; give the other topics' matches the same chance.
-        time.sleep(0.2)
+                    f"starting after {self.p['subscriber_timeout_s']:g} s without: "
+                    + "; ".join(missing))
+                break
+            time.sleep(0.02)
+        if rclpy.ok():
+            self.readiness.announce()
+
+    def _not_wired(self) -> list[str]:
+        missing = self.readiness.missing()
+        missing += [f"{p} not ready" for p in self.readiness.peers_not_ready()]
+        want = self.p["min_subscribers"]          # a bare simulator started by hand or a test
+        have = self.pub["probes"].get_subscription_count()
+        if have < want:
+            missing.append(f"{have} of {want} subscribers of {self.resolve_topic_name('probes')}")
+        return missing
 
     # --- inputs ----------------------------------------------------------------------
     def _on_setpoint(self, msg: JointState) -> None:

@@ -46,6 +46,7 @@ from rig_nodes.errors import RigError  # noqa: E402
 from rig_nodes.paths import SCHEDULES_DIR  # noqa: E402
 from rig_nodes.schedule import (ABORTED, DONE, ControllerState, Outcome,  # noqa: E402
                                 SpeedController, load_limits)
+from rig_nodes.nodes.readiness import Readiness  # noqa: E402
 from rig_nodes.validation import fail, number  # noqa: E402
 
 NODE_NAME = "speed_command"
@@ -95,6 +96,14 @@ class SpeedCommandNode(Node):
 
         self._setpoint_pub = self.create_publisher(JointState, SETPOINT_TOPIC, 10)
         self._state_pub = self.create_publisher(ScheduleState, STATE_TOPIC, 10)
+        # Wired up (rig_nodes/nodes/readiness.py) when the simulator and the recorder take
+        # the setpoints and the state; the simulator starts sim time only then.
+        peers = self.declare_parameter("peers", "",
+                                       ParameterDescriptor(dynamic_typing=True)).value
+        self.readiness = Readiness(self, peers, {
+            self.resolve_topic_name(SETPOINT_TOPIC): self._setpoint_pub,
+            self.resolve_topic_name(STATE_TOPIC): self._state_pub})
+        self.readiness.announce_when_matched()
         self.create_subscription(Float64MultiArray, COMMAND_TOPIC, self._on_command, 10)
         for name, handler in ((PAUSE_SERVICE, self.controller.pause),
                               (RESUME_SERVICE, self.controller.resume),
