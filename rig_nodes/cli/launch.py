@@ -46,6 +46,10 @@ def register(subparsers) -> None:
                         "giving up (default 120; 0 = do not wait)")
     p.add_argument("--log-dir", metavar="DIR",
                    help="directory for launch.log (default: a new one under ROS_LOG_DIR)")
+    p.add_argument("--wait-ready", action="store_true",
+                   help="start the launch in the background and return (exit 0) once it "
+                        "prints 'rig ready', with its pid and log file; exit 2 naming what "
+                        "did not come up within --up-timeout")
     p.set_defaults(func=run)
 
 
@@ -77,7 +81,22 @@ def run(args) -> int:
         return print_commands(launch)
     up_timeout = number("--up-timeout", _or(args.up_timeout, DEFAULT_UP_TIMEOUT), low=0,
                         high=86400, unit="s")
+    if args.wait_ready:
+        from rig_nodes.cli._background import start_and_wait_ready
+        return start_and_wait_ready(_foreground_argv(args), env, up_timeout or
+                                    DEFAULT_UP_TIMEOUT, args.log_dir)
     return launch.run(up_timeout=up_timeout or None)
+
+
+def _foreground_argv(args) -> list[str]:
+    """The same launch without --wait-ready: what the background process runs."""
+    argv = ["launch"]
+    for flag, value in (("--domain-id", args.domain_id), ("--sigterm-timeout",
+                        args.sigterm_timeout), ("--sigkill-timeout", args.sigkill_timeout),
+                        ("--up-timeout", args.up_timeout), ("--log-dir", args.log_dir)):
+        if value is not None:
+            argv += [flag, str(value)]
+    return argv + list(args.targets)
 
 
 def launch_file_path(files: list[str], env) -> str:

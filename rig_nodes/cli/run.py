@@ -33,7 +33,7 @@ def run(args):
     import sys
 
     from rig_nodes import validation as v
-    from rig_nodes.run.orchestrate import RunOptions, run_rig
+    from rig_nodes.run.orchestrate import RunInterrupted, RunOptions, run_rig
     opts = RunOptions(
         schedule=args.schedule, rotor_config=args.config, model=args.model,
         duration_s=v.non_negative("--duration", args.duration, "s"), realtime=args.realtime,
@@ -43,10 +43,16 @@ def run(args):
         domain_id=None if args.domain_id is None else v.number(
             "--domain-id", args.domain_id, low=0, high=232, integer=True))
     stream = sys.stderr if args.json else sys.stdout
-    result = run_rig(opts, stream=stream)
+    try:
+        result = run_rig(opts, stream=stream)
+    except RunInterrupted as exc:
+        print(f"rig run: interrupted: {exc}", file=sys.stderr)
+        return 130
+    # A run stopped by Ctrl-C still reports what was recorded, and says so by its status.
+    status = 130 if result.partial else 0
     if args.json:
         print(json.dumps(result.to_dict(), indent=1, default=float))
-        return 0
+        return status
     print("\ncritical speeds, r/min of the order's shaft: measured (analyzer, Bode peak), "
           "model critical (Campbell crossing), model steady-state peak at the probe")
     print(f"{'order':>6} {'probe':>6} {'measured':>10} {'critical':>10} {'error':>8} "
@@ -63,4 +69,6 @@ def run(args):
     print(f"\nreport: {result.report_dir / 'summary.md'}\nbag:    {result.bag}\n"
           f"rerun:  {result.rrd}\n({result.sim_time_s:.1f} s of sim time in "
           f"{result.wall_time_s:.1f} s)")
-    return 0
+    if result.partial:
+        print(f"partial run: {result.partial}")
+    return status

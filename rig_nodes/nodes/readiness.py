@@ -23,7 +23,7 @@ its own end).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -51,14 +51,14 @@ def peer_fqn(name: str) -> str:
 class Readiness:
     """Tracks one node's endpoints against its peers; announces once when all match."""
 
-    def __init__(self, node: Node, peers_text: str, endpoints: dict[str, object]):
+    def __init__(self, node: Node, peers_text: str, endpoints: Mapping[str, object]):
         """``peers_text``: the node's `peers` parameter (the launch's rig nodes, "" when
         the node runs alone); ``endpoints``: topic name (absolute) -> this node's rclpy
-        publisher or subscription on it."""
+        publisher or subscription on it (read at each check: a node that creates its
+        endpoints as it goes, such as the recorder, passes the dict it fills)."""
         self.node = node
         self.peers = parse_peers(peers_text)
-        self.expected = [e for e in endpoints_of(node.get_name(), self.peers)
-                         if e.topic in endpoints]
+        self.expected = endpoints_of(node.get_name(), self.peers)
         self._handles = endpoints
         self._pub = node.create_publisher(String, READY_TOPIC, READY_QOS)
         self._announced_peers: set[str] = set()
@@ -107,7 +107,9 @@ class Readiness:
         self._announced_peers.add(msg.data)
 
     def _missing_at(self, endpoint: Endpoint) -> list[str]:
-        handle = self._handles[endpoint.topic]
+        handle = self._handles.get(endpoint.topic)
+        if handle is None:
+            return [f"no {endpoint.role} of {endpoint.topic} yet"]
         if endpoint.role == "publisher":
             infos = self.node.get_subscriptions_info_by_topic(endpoint.topic)
             matched: Callable[[], int] = handle.get_subscription_count

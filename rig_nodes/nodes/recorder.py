@@ -45,6 +45,7 @@ from rig_nodes.bag import (BagWriter, MessageDefinition, WriterOptions, adapt_re
 from rig_nodes.bag.writer import COMPRESSIONS
 from rig_nodes.errors import RigError
 from rig_nodes.nodes import bag_ros
+from rig_nodes.nodes.readiness import Readiness
 from rig_nodes.paths import BAGS_DIR
 from rig_nodes.ros_env import ensure_ros_environment
 from rig_nodes.validation import choice, non_negative, number, positive
@@ -120,6 +121,10 @@ class Recorder(Node):
         which = ", ".join(self.config.topics) if self.config.topics else "all topics"
         self.get_logger().info(f"recording {which} to {self.config.output}")
         self._discover()
+        # Wired up (rig_nodes/nodes/readiness.py) once it takes every rig topic from its
+        # publishers; the simulator starts sim time only then, so the bag starts at 0.
+        self.readiness = Readiness(self, bag_ros.declare(self, "peers", ""), self._recorded)
+        self.readiness.announce_when_matched()
 
     # -- discovery ----------------------------------------------------------------------
 

@@ -110,7 +110,8 @@ class SimulatorNode(Node):
                     for name in ("probes", "bearing_forces", "shaft_block")}
         self.joint_pub = self.create_publisher(JointState, "shafts", DATA_QOS)
         self.kp_pub = self.create_publisher(KeyphasorEvents, "keyphasor", DATA_QOS)
-        self.clock_pub = self.create_publisher(Clock, "/clock", 10)
+        # Flow-controlled like the data (wait_for_subscribers): a recorder keeps every tick.
+        self.clock_pub = self.create_publisher(Clock, "/clock", DATA_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         setpoint_sub = self.create_subscription(JointState, "speed_setpoint", self._on_setpoint,
                                                 10)
@@ -274,7 +275,7 @@ class SimulatorNode(Node):
 
     def wait_for_subscribers(self, timeout: float = 5.0) -> None:
         """Batch flow control: every reliable subscriber has acknowledged the data."""
-        for pub in (*self.pub.values(), self.joint_pub, self.kp_pub):
+        for pub in (*self.pub.values(), self.joint_pub, self.kp_pub, self.clock_pub):
             pub.wait_for_all_acked(rclpy.duration.Duration(seconds=timeout))
 
     def pace(self) -> None:

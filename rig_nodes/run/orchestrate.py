@@ -16,13 +16,16 @@ from __future__ import annotations
 
 import math
 import os
+import signal
 
 import numpy as np
 import sys
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
+from typing import Any
 
 from rig_nodes.errors import RigError
 from rig_nodes.paths import BAGS_DIR, CONFIG_DIR, REPORTS_DIR
@@ -61,14 +64,56 @@ class RunResult:
     wall_time_s: float
     files: dict[str, Path] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
+    partial: str | None = None       # why the run ended early (Ctrl-C), None: complete
 
     def to_dict(self) -> dict:
         return {"report_dir": str(self.report_dir), "bag": str(self.bag), "rrd": str(self.rrd),
+                "partial": self.partial,
                 "critical_speeds": [c.to_dict() for c in self.comparisons],
                 "sim_time_s": self.sim_time_s, "wall_time_s": self.wall_time_s,
                 "real_time_factor": self.sim_time_s / max(self.wall_time_s, 1e-9),
                 "files": {k: str(p) for k, p in self.files.items()},
                 "warnings": self.warnings}
+
+
+class RunInterrupted(RigError):
+    """Ctrl-C (or SIGTERM) ended `rig run` before it had a report to give."""
+
+
+class Interrupts:
+    """Ctrl-C / SIGTERM during `rig run`.
+
+    While the rig runs, the first one asks the launch to stop (the recorder closes
+    the bag whole) and the run goes on to report what was recorded; later ones
+    hurry the stop (SIGTERM, then SIGKILL to the nodes). From `raise_from_now`
+    on (the analysis: pure computation, nothing to close) one raises
+    `RunInterrupted` at once.
+    """
+
+    def __init__(self):
+        self.count = 0
+        self.launch = None
+        self._raise: str | None = None
+
+    def handler(self, signum, frame) -> None:
+        self.count += 1
+        if self._raise is not None:
+            raise RunInterrupted(self._raise)
+        if self.launch is not None:
+            self.launch.request_stop(f"{signal.Signals(signum).name} received")
+
+    def raise_from_now(self, why: str) -> None:
+        self._raise = why
+
+    @contextmanager
+    def installed(self):
+        previous = {sig: signal.signal(sig, self.handler)
+                    for sig in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield self
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
 
 
 class Progress:
@@ -88,7 +133,8 @@ class Progress:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.sim_time = 0.0
-        self.speeds_rpm = (0.0, 0.0)
+        self.first_clock: tuple[float, float] | None = None   # (sim s, wall s) first seen
+        self.speeds_rpm: tuple[float, float] | None = None
         self.track_time = -1.0        # stamp of the latest order-track estimate
         self.node.create_subscription(Clock, "/clock", self._on_clock, 10)
         self.node.create_subscription(JointState, "/rig/shafts", self._on_shafts, 10)
@@ -98,6 +144,20 @@ class Progress:
 
     def _on_clock(self, msg) -> None:
         self.sim_time = msg.clock.sec + msg.clock.nanosec * 1e-9
+        if self.first_clock is None:
+            self.first_clock = (self.sim_time, time.monotonic())
+
+    def line(self, sim_seconds: float) -> str | None:
+        """The progress line, once sim time has been seen to advance (None before):
+        the real-time factor counts from this process's first /clock, since it may
+        join after the simulator started."""
+        if self.first_clock is None or self.sim_time <= self.first_clock[0]:
+            return None
+        rtf = (self.sim_time - self.first_clock[0]) / max(time.monotonic()
+                                                          - self.first_clock[1], 1e-9)
+        speeds = "LP       - r/min   HP       - r/min" if self.speeds_rpm is None else \
+            f"LP {self.speeds_rpm[0]:7.1f} r/min   HP {self.speeds_rpm[1]:7.1f} r/min"
+        return f"  sim {self.sim_time:6.1f} / {sim_seconds:.1f} s   {speeds}   {rtf:5.1f}x real time"
 
     def _on_shafts(self, msg) -> None:
         if len(msg.velocity) >= 2:
@@ -128,9 +188,7 @@ def run_rig(opts: RunOptions, stream=sys.stdout) -> RunResult:
     """Run the rig once and write its report; RigError on bad input or a failed node."""
     from rig_nodes.launch import read_launch_file
     from rig_nodes.model.config import load_rotor_config
-    from rig_nodes.model.modal import modal_analysis
     from rig_nodes.model.registry import build_model
-    from rig_nodes.model.unbalance import default_unbalances
     from rig_nodes.schedule import load_schedule
 
     wall0 = time.monotonic()
@@ -162,49 +220,123 @@ def run_rig(opts: RunOptions, stream=sys.stdout) -> RunResult:
     log_path = report_dir / "rig.log"
     _say(f"rig run {name}: schedule {schedule.label}, {sim_seconds:.0f} s of sim time, "
          f"{opts.model} model, ROS_DOMAIN_ID={domain}; node logs in {log_path}", stream)
-    with open(log_path, "w") as log:
-        sim_wall, sim_time = _run_launch(description, domain, log, stream, sim_seconds)
+    run = _Run(opts, name, bag, report_dir, schedule, system, cfg, wall0, stream)
+    interrupts = Interrupts()
+    with interrupts.installed():
+        with open(log_path, "w") as log:
+            run.sim_wall, run.sim_time = _run_launch(description, domain, log, stream,
+                                                     sim_seconds, interrupts)
+        if interrupts.count:
+            if not _has_data(bag):
+                raise RunInterrupted("Ctrl-C during start-up: the rig was stopped before "
+                                     "anything was recorded")
+            run.partial = f"stopped by Ctrl-C at {run.sim_time:.1f} s of sim time"
+            _say(f"  {run.partial}; the bag is closed: {bag}. Analysing what was recorded "
+                 "(Ctrl-C again to skip)", stream)
+        interrupts.raise_from_now("Ctrl-C during the analysis: the bag is complete; "
+                                  f"analyse it with `rig analyze {bag}`")
+        return _report(run)
 
+
+@dataclass
+class _Run:
+    """One `rig run`: what it was asked, where its files go, what it measured."""
+
+    opts: RunOptions
+    name: str
+    bag: Path
+    report_dir: Path
+    schedule: Any
+    system: Any
+    cfg: Any
+    wall0: float
+    stream: Any
+    sim_time: float = 0.0
+    sim_wall: float = 0.0
+    partial: str | None = None
+
+    @property
+    def rrd(self) -> Path:
+        return self.report_dir / f"{self.name}.rrd"
+
+
+def _has_data(bag: Path) -> bool:
+    return bag.is_dir() and any(p.suffix == ".mcap" and p.stat().st_size > 0
+                                for p in bag.iterdir())
+
+
+def _report(run: _Run) -> RunResult:
     from rig_nodes.analysis.bag_analysis import analyze_bag   # after the run: start-up
     _say(f"analysing the bag and writing the Rerun recording ... "
-         f"({time.monotonic() - wall0:.1f} s)", stream)
-    rrd = report_dir / f"{name}.rrd"
+         f"({time.monotonic() - run.wall0:.1f} s)", run.stream)
     # The .rrd conversion reads the bag on its own: do it on the other core.
-    exporter = _in_child(_export, bag, rrd, system)
-    analysis = analyze_bag(bag, None, schedule=schedule)
-    # The analysis plots are the slowest part of the report: draw them on the other
-    # core too, while this process does the model's side.
-    plotter = _in_child(analysis.write, report_dir / "analysis", True)
+    children = [(_in_child(_export, run.bag, run.rrd, run.system), f"writing {run.rrd}")]
+    try:
+        try:
+            analysis = analyze_bag(run.bag, None, schedule=run.schedule)
+        except RigError as exc:
+            if run.partial is None:
+                raise
+            children[0][0].join()                 # the .rrd of what there is
+            return _unanalysed(run, str(exc))      # too little recorded to analyse
+        # The analysis plots are the slowest part of the report: draw them on the other
+        # core too, while this process does the model's side.
+        children.append((_in_child(analysis.write, run.report_dir / "analysis", True),
+                         "writing the analysis report"))
+        return _compare_and_write(run, analysis, children)
+    except BaseException:
+        for child, _ in children:     # interrupted or failed: no orphan left drawing
+            if child.is_alive():
+                child.terminate()
+            child.join()
+        raise
+
+
+def _unanalysed(run: _Run, why: str) -> RunResult:
+    """The report of a partial run whose bag could not be analysed: what, and why."""
+    result = RunResult(run.name, run.report_dir, run.bag, run.rrd, [], run.sim_time,
+                       time.monotonic() - run.wall0, {}, [f"not analysed: {why}"], run.partial)
+    (run.report_dir / "summary.md").write_text(
+        f"# Rig run {run.name}\n\n**Partial run: {run.partial}.** The bag `{run.bag}` holds "
+        f"what was recorded until then; it could not be analysed: {why}\n")
+    write_json(run.report_dir / "result.json", result.to_dict())
+    return result
+
+
+def _compare_and_write(run: _Run, analysis, children) -> RunResult:
+    from rig_nodes.model.modal import modal_analysis
+    from rig_nodes.model.unbalance import default_unbalances
+    schedule, system, report_dir = run.schedule, run.system, run.report_dir
     lp_max = max(schedule.setpoint_rpm(t)[0] for t in
                  [schedule.duration * k / 200 for k in range(201)])
     law = _schedule_law(schedule)
     predictions = model_predictions(system, lp_max, **law)
-    peaks = steady_state_peaks(system, default_unbalances(cfg),
+    peaks = steady_state_peaks(system, default_unbalances(run.cfg),
                                np.linspace(0.02, 1.1, 4000) * lp_max, **law)
     comparisons = compare(analysis.critical_speed_dicts(), predictions, peaks)
     files = {"campbell": predictions.plot(report_dir / "campbell.png"),
              "modes": modal_analysis(system).plot(report_dir / "modes.png")}
-    for child, what in ((plotter, "writing the analysis report"), (exporter, f"writing {rrd}")):
+    for child, what in children:
         child.join()
         if child.exitcode != 0:
             raise RigError(f"{what} failed (exit code {child.exitcode})")
     analysis_files = sorted((report_dir / "analysis").iterdir())
     files.update({f"analysis/{p.name}": p for p in analysis_files})
-    wall = time.monotonic() - wall0
-    result = RunResult(name, report_dir, bag, rrd, comparisons, sim_time, wall, files,
-                       list(analysis.warnings))
+    wall = time.monotonic() - run.wall0
+    result = RunResult(run.name, report_dir, run.bag, run.rrd, comparisons, run.sim_time,
+                       wall, files, list(analysis.warnings), run.partial)
     images = {"Campbell diagram (model)": "campbell.png", "Mode shapes (model)": "modes.png"}
     images.update({f"Analyzer: {p.stem}": f"analysis/{p.name}" for p in analysis_files
                    if p.suffix == ".png"})
-    run_info = {"name": name, "schedule": schedule.label, "model": opts.model,
-                "rotor_config": opts.rotor_config or str(CONFIG_DIR / "rotor.yaml"),
-                "sim_time_s": sim_time, "wall_time_s": wall, "bag": str(bag), "rrd": str(rrd),
-                "sim_wall_s": sim_wall}
+    run_info = {"name": run.name, "schedule": schedule.label, "model": run.opts.model,
+                "rotor_config": run.opts.rotor_config or str(CONFIG_DIR / "rotor.yaml"),
+                "sim_time_s": run.sim_time, "wall_time_s": wall, "bag": str(run.bag),
+                "rrd": str(run.rrd), "sim_wall_s": run.sim_wall, "partial": run.partial}
     (report_dir / "summary.md").write_text(summary_markdown(run_info, comparisons, predictions,
                                                            images))
     write_json(report_dir / "result.json", result.to_dict())
-    if opts.viewer:
-        _spawn_viewer(rrd, stream)
+    if run.opts.viewer:
+        _spawn_viewer(run.rrd, run.stream)
     return result
 
 
@@ -216,9 +348,17 @@ def _export(bag: Path, rrd: Path, system) -> None:
 def _in_child(target, *args):
     """Run target(*args) in a forked process (the report has two CPU-bound parts)."""
     import multiprocessing
-    proc = multiprocessing.get_context("fork").Process(target=target, args=args)
+    proc = multiprocessing.get_context("fork").Process(target=_quiet_child,
+                                                       args=(target, *args))
     proc.start()
     return proc
+
+
+def _quiet_child(target, *args) -> None:
+    # The terminal's Ctrl-C reaches the whole foreground group: the parent decides and
+    # terminates its children; a child must not print a traceback of its own.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    target(*args)
 
 
 def _schedule_law(schedule):
@@ -233,53 +373,63 @@ def _schedule_law(schedule):
     return {}
 
 
-def _run_launch(description, domain: int, log, stream, sim_seconds: float):
+def _run_launch(description, domain: int, log, stream, sim_seconds: float,
+                interrupts: Interrupts) -> tuple[float, float]:
+    """Launch, show progress until the simulator is done (or a Ctrl-C), stop the rig;
+    (wall s, sim s) of the simulation."""
     from rig_nodes.launch import Launch
     progress = None
+    wall = sim_time = 0.0
     with Launch(description, domain_id=domain, stdout=log, stderr=log, log_dir=False) as launch:
+        interrupts.launch = launch
         try:
             progress = Progress(domain)
             t_up = time.monotonic()
             launch.wait_until_up(UP_TIMEOUT_S)
-            _say(f"  rig up in {time.monotonic() - t_up:.1f} s", stream)
+            if interrupts.count:
+                return 0.0, progress.sim_time
+            _say(f"  rig ready in {time.monotonic() - t_up:.1f} s", stream)
             start, last = time.monotonic(), 0.0
             sim = launch.process("simulator")
-            while sim.returncode is None:
+            while sim.returncode is None and not interrupts.count:
                 _check_processes(launch)
                 progress.spin(0.05)
                 now = time.monotonic()
-                if now - last >= STATUS_PERIOD_S:
+                line = progress.line(sim_seconds)
+                if line is not None and now - last >= STATUS_PERIOD_S:
                     last = now
-                    lp, hp = progress.speeds_rpm
-                    rtf = progress.sim_time / max(now - start, 1e-9)
-                    _say(f"  sim {progress.sim_time:6.1f} / {sim_seconds:.1f} s   LP {lp:7.1f} "
-                         f"r/min   HP {hp:7.1f} r/min   {rtf:5.1f}x real time", stream,
-                         same_line=True)
+                    _say(line, stream, same_line=True)
+            wall, sim_time = time.monotonic() - start, progress.sim_time
+            if interrupts.count:
+                _say(f"\n  Ctrl-C: stopping the rig at {sim_time:.1f} s of sim time", stream)
+                return wall, sim_time
             if sim.returncode != 0:
                 raise RigError(f"the simulator failed (exit code {sim.returncode}); see the "
                                f"node logs")
-            wall, sim_time = time.monotonic() - start, progress.sim_time or sim_seconds
+            sim_time = sim_time or sim_seconds
             _say(f"  sim {sim_time:.1f} s done in {wall:.1f} s ({sim_time / wall:.1f}x real "
                  f"time)", stream)
-            _wait_for_analyzer(launch, progress, sim_time, stream)
+            _wait_for_analyzer(launch, progress, sim_time, stream, interrupts)
             _say("  stopping the rig", stream)
         finally:
             if progress is not None:
                 progress.close()
             results = launch.stop("the run is over")
+            interrupts.launch = None
     failed = [r for r in results if r.label != "simulator" and r.failed]
-    if failed:
+    if failed and not interrupts.count:
         raise RigError("; ".join(f"{r.label} {r.reason}" for r in failed))
     return wall, sim_time
 
 
-def _wait_for_analyzer(launch, progress, sim_time: float, stream) -> None:
+def _wait_for_analyzer(launch, progress, sim_time: float, stream,
+                       interrupts: Interrupts) -> None:
     """The live analyzer may still be working through queued blocks (it lags by
     design, and more on a machine under load): let it reach the end of the run
     before stopping, so the bag holds its estimates for the whole run. What its
     lag holds back it publishes when stopped."""
     deadline = time.monotonic() + ANALYZER_CATCH_UP_S
-    while progress.track_time < sim_time - ANALYZER_HELD_BACK_S:
+    while progress.track_time < sim_time - ANALYZER_HELD_BACK_S and not interrupts.count:
         _check_processes(launch)
         if time.monotonic() > deadline:
             _say(f"  the analyzer is {sim_time - progress.track_time:.1f} s of sim time behind "

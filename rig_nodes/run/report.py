@@ -112,7 +112,11 @@ def summary_markdown(run: dict, comparisons: list[CriticalComparison],
              f"`{run['rotor_config']}`",
              f"- sim time {run['sim_time_s']:.1f} s in {run['wall_time_s']:.1f} s wall "
              f"({run['sim_time_s'] / max(run['wall_time_s'], 1e-9):.1f}x real time)",
-             f"- bag: `{run['bag']}`", f"- Rerun recording: `{run['rrd']}`", "",
+             f"- bag: `{run['bag']}`", f"- Rerun recording: `{run['rrd']}`", ""]
+    if run.get("partial"):
+        lines[2:2] = [f"**Partial run: {run['partial']}.** What follows is what was "
+                      "recorded until then.", ""]
+    lines += [
              "## Critical speeds: measured (analyzer, Bode peak) vs model (Campbell, forward whirl)",
              "", "| order | probe | measured r/min | model critical r/min | error % | model "
              "peak at probe r/min | error % | AF | mode (model) |",

@@ -17,7 +17,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -197,10 +196,15 @@ def test_record_replay_analyzer_equals_live(rig, rclpy_node, spin_until, spawn, 
         assert a == b, t             # bit-identical estimates, quality flags included
 
 
-def test_a_killed_node_is_reported_and_the_rest_stop_cleanly(rig, tmp_path):
+def test_a_killed_node_is_reported_and_the_rest_stop_cleanly(rig, tmp_path, rclpy_node,
+                                                             spin_until):
+    from rig_interfaces.msg import SampleBlock
     bag = tmp_path / "bag"
-    launch = rig(realtime=True, viz=False, bag=bag)
-    time.sleep(2.0)
+    blocks = []
+    rclpy_node.create_subscription(SampleBlock, "/rig/probes", blocks.append, 100)
+    launch = rig(realtime=True, viz=False, bag=bag)     # returns when the rig is wired up
+    # The recorder was matched before the first block, so a block seen here is in the bag.
+    spin_until(lambda: len(blocks) >= 2, timeout=60, what="two probe blocks")
     analyzer = launch.process("analyzer")
     os.kill(analyzer.pid, signal.SIGKILL)
     results = {r.label: r for r in launch.wait(timeout=60)}
