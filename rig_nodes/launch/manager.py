@@ -302,12 +302,19 @@ class Launch:
 
     # --- command-line loop ---------------------------------------------------------------
     def run(self, up_timeout: float | None = DEFAULT_UP_TIMEOUT) -> int:
-        """Start, wait until up, supervise until the end; 0 if no process failed, else 1.
+        """Start, wait until ready, supervise until the end; the exit status: 0 when the
+        launch ended by itself and no process failed, 1 when one failed, 2 when it was
+        not ready within ``up_timeout`` s, 128 + n when signal n stopped it cleanly (130
+        for Ctrl-C, as a shell reports it).
 
         SIGINT/SIGTERM stop everything cleanly; each further one skips to the
         next stop signal. ``up_timeout`` None: do not wait for the graph.
         """
+        stopped_by: list[int] = []
+        not_ready = False
+
         def on_signal(signum, frame):   # only flags here; the loops act and print
+            stopped_by.append(signum)
             self.request_stop(f"{signal.Signals(signum).name} received")
 
         previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT,
@@ -321,6 +328,7 @@ class Launch:
                     self.wait_until_up(up_timeout)
                 except LaunchError as exc:
                     self.output.note(f"error: {exc}")
+                    not_ready = True
                     self.stop(str(exc))
             self.wait()
         finally:
@@ -329,7 +337,11 @@ class Launch:
                 signal.signal(sig, handler)
         self._summary()
         self.close()
-        return 1 if self.failed else 0
+        if self.failed:
+            return 1
+        if not_ready:
+            return 2
+        return 128 + stopped_by[0] if stopped_by else 0
 
     # --- internals -----------------------------------------------------------------------
     def _expected_names(self) -> list[str]:

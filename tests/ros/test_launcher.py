@@ -178,7 +178,7 @@ def test_ctrl_c_stops_both_nodes_with_sigint(launcher, rclpy_node, spin_until):
     # NOTE the simulator node currently exits 1 on SIGINT (RCLError: it publishes its
     # last diagnostics after rclpy has shut down); the launcher must say so and fail.
     failed = [label for label in NODES if check_stopped_by_sigint_alone(err, label, pids[label])]
-    assert code == (1 if failed else 0), launch.child.logs()
+    assert code == (1 if failed else 130), launch.child.logs()   # 130: stopped by Ctrl-C
     spin_until(lambda: not set(NODES.values()) & graph(rclpy_node),
                what="both nodes to leave the graph")
 

@@ -234,13 +234,13 @@ def cli(request):
         proc.wait(timeout=SAFEGUARD_S)
 
 
-def test_ctrl_c_stops_everything_cleanly_and_exits_0(tmp_path, cli):
+def test_ctrl_c_stops_everything_cleanly_and_exits_130(tmp_path, cli):
     path = launch_file(tmp_path, ("a", SLEEPER, {}), ("b", SLEEPER, {"output": "screen"}))
     proc = cli(path)
     wait_for_log(proc, path, "ready", 2)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=SAFEGUARD_S)
-    assert proc.returncode == 0, err
+    assert proc.returncode == 130, err          # 128 + SIGINT, as a shell reports Ctrl-C
     assert out.splitlines() == ["[b] ready"]
     assert "[launch] stopping a, b (SIGINT received)" in err
     assert "[launch] all 2 processes ended cleanly" in err
@@ -257,7 +257,7 @@ def test_a_second_ctrl_c_skips_to_the_next_signal(tmp_path, cli):
     wait_for_log(proc, path, "stopping deaf")
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=SAFEGUARD_S)
-    assert proc.returncode == 0, err
+    assert proc.returncode == 130, err
     assert "deaf  pid" in err and "ok: stopped by SIGTERM" in err
 
 

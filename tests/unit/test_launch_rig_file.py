@@ -50,7 +50,7 @@ def test_argument_defaults_are_the_parameter_files_values(rig):
     (params_file,) = [p for p in simulator.params if isinstance(p, ParamFile)]
     from_file = node_params(params_file.path)
     overrides = {p.name: p.value for p in simulator.params if isinstance(p, ParamValue)
-                 if p.name != "min_subscribers"}
+                 if p.name != "peers"}
     assert set(overrides) == {"schedule", "realtime", "model", "rotor_config", "duration_s",
                               "seed"}
     assert overrides == {name: from_file[name] for name in overrides}
@@ -64,22 +64,29 @@ def test_launch_arguments_reach_the_simulator(tmp_path):
     sim = {p.name: p.value for p in description.process("simulator").node.params
            if isinstance(p, ParamValue)}
     assert sim == {"schedule": "runup", "realtime": False, "model": "lumped",
-                   "rotor_config": "", "duration_s": 0.0, "seed": 0, "min_subscribers": 3}
+                   "rotor_config": "", "duration_s": 0.0, "seed": 0,
+                   "peers": "simulator speed_command analyzer recorder rerun_bridge"}
     recorder = description.process("recorder")
-    assert recorder.node.params == (ParamValue("output", str(tmp_path / "run1"),
-                                               recorder.node.params[0].source),)
+    assert recorder.node.params[0] == ParamValue("output", str(tmp_path / "run1"),
+                                                 recorder.node.params[0].source)
     assert recorder.sigterm_timeout == 10.0
 
 
 @pytest.mark.parametrize("record", ["true", "false"])
 @pytest.mark.parametrize("viz", ["true", "false"])
-def test_the_simulator_waits_for_every_data_consumer_launched(record, viz):
-    description = read_launch_file(RIG_FILE, {"record": record, "viz": viz})
-    consumers = [s.label for s in description.processes
-                 if s.label in ("analyzer", "recorder", "rerun_bridge")]
-    (wait,) = [p.value for p in description.process("simulator").node.params
-               if isinstance(p, ParamValue) and p.name == "min_subscribers"]
-    assert wait == len(consumers) == 1 + (record == "true") + (viz == "true")
+@pytest.mark.parametrize("speed_command", ["true", "false"])
+def test_every_node_is_told_exactly_the_nodes_launched_with_it(record, viz, speed_command):
+    """`peers` is what readiness checks against (rig_nodes/contract.py): a node missing
+    from it would start the run before its taker listens, an extra one would wait forever."""
+    from rig_nodes.contract import parse_peers
+    description = read_launch_file(RIG_FILE, {"record": record, "viz": viz,
+                                              "speed_command": speed_command})
+    launched = [s.label for s in description.processes]
+    for spec in description.processes:
+        (peers,) = [p.value for p in spec.node.params
+                    if isinstance(p, ParamValue) and p.name == "peers"]
+        assert sorted(parse_peers(peers)) == sorted(launched), spec.label
+    assert len(launched) == 2 + sum(flag == "true" for flag in (record, viz, speed_command))
 
 
 @pytest.mark.parametrize("label", NODES)
@@ -105,7 +112,8 @@ def test_dry_run_prints_every_command_line(capsys):
     assert (" -m rig_nodes.nodes.simulator --ros-args -r __node:=simulator -r __ns:=/rig "
             f"--params-file {CONFIG_DIR / 'simulator.yaml'} -p 'schedule:=\"\"' "
             "-p realtime:=true -p model:=lumped -p 'rotor_config:=\"\"' -p duration_s:=0.0 "
-            "-p seed:=0 -p min_subscribers:=2") in commands["simulator"]
+            "-p seed:=0 -p 'peers:=simulator speed_command analyzer recorder'") \
+        in commands["simulator"]
     problems = read_launch_file(RIG_FILE, {"viz": "false"}).problems()
     assert code == (2 if problems else 0)
     assert err.count("would fail") == len(problems)
