@@ -38,6 +38,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import pytest
 from readme_commands import Command, forms, read_readme
 
@@ -56,7 +57,8 @@ from rig_nodes.ros_env import ros_environment, venv_python
 README = REPO_ROOT / "README.md"
 VENV_RIG = Path(venv_python()).parent / "rig"
 #: How each program the README writes is run.
-PROGRAMS = {"rig": VENV_RIG, "./rig": REPO_ROOT / "rig", ".venv/bin/rig": REPO_ROOT / ".venv/bin/rig"}
+PROGRAMS = {"rig": VENV_RIG, "./rig": REPO_ROOT / "rig",
+            ".venv/bin/rig": REPO_ROOT / ".venv" / "bin" / "rig"}
 #: Safeguards against hanging (never speed assertions), s.
 RUN_SAFEGUARD_S = 300.0
 LIVE_SAFEGUARD_S = 600.0          # `rig schedule runup` takes a minute of real time
@@ -220,7 +222,8 @@ COMMANDS: dict[str, How] = {
     "rig unbalance [--unbalance D2:1e-4:0] [--plot bode.png]": How(
         Kind.RUNS, check=wrote("bode.png", when="--plot")),
     "rig calibrate --targets 3528 4524 --params B3 B4 [--output calibrated.yaml]": How(
-        Kind.RUNS, check=all_of(printed("3528", "4524"), wrote("calibrated.yaml", when="--output"))),
+        Kind.RUNS, check=all_of(printed("3528", "4524"),
+                                wrote("calibrated.yaml", when="--output"))),
     # Without --output it writes the repository's reports/validation (git-ignored), as
     # documented.
     "rig validate [--output reports/validation]": How(
@@ -349,7 +352,6 @@ def write_bag(path: Path) -> Path:
     from rig_nodes.msgs import SampleBlockEncoder
     from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS, SimConfig, Simulator
 
-    import numpy as np
     fs, block, ratio = 5000.0, 500, 1.5
     lp0, lp1, rate, hold = 2000.0, 2600.0, 300.0, 0.5
     cfg = load_rotor_config()
