@@ -13,11 +13,18 @@ the separation margin to each shaft's operating range (operating_ranges.py)
 -> PNGs (Bode and polar per 1x order, the order map of the probe with the
 largest 1x response), ``bode.csv`` and ``summary.json``.
 
-Estimates within one settling time of a gap carry DROPPED_INPUT, like the
-streaming tracker's.  Critical speeds read off a run-up are those of the
-swept response: a resonance crossed at a finite rate peaks later than the
-steady-state response (run-up above it, coast-down below it; at 100 r/min/s
-by 0.2-0.8 % on the default rotor, tests/unit/test_analyzer_on_simulator.py);
+The automatic bandwidth comes from the fastest sweep and the longest segment
+(tracker.choose_bandwidth: it always fits, so a short run, a dwell or a
+coast-down is analysed with the defaults).  Amplitude peaks that fail the
+tests of bode.py (noise, edge of the data or of a ramp, constant speed, an
+absurd AF, no phase turn) are kept as `rejected_peaks` with their reasons,
+summed up in one warning per order.  Estimates within one settling time of a
+gap carry DROPPED_INPUT, like the streaming tracker's.
+
+Critical speeds read off a run-up are those of the swept response: a
+resonance crossed at a finite rate peaks later than the steady-state response
+(run-up above it, coast-down below it; at 100 r/min/s by 0.2-0.8 % on the
+default rotor, tests/unit/test_analyzer_on_simulator.py);
 ``speed_rate_rpm_per_s`` in each entry says at which rate it was crossed.
 """
 
@@ -33,15 +40,17 @@ from typing import Any
 import numpy as np
 
 from rig_nodes.analysis import bandwidth as bw
+from rig_nodes.analysis import inputs
 from rig_nodes.analysis.bag_record import (KEYPHASOR_TOPIC, PROBES_TOPIC, SHAFT_TOPIC,
                                            BagRecord, read_bag_record)
-from rig_nodes.analysis.bode import CriticalSpeed, bode_curves, find_critical_speeds
+from rig_nodes.analysis.bode import (REJECTIONS, CriticalSpeed, bode_curves,
+                                     find_critical_speeds)
 from rig_nodes.analysis.operating_ranges import Ranges, resolve_ranges
 from rig_nodes.analysis.orders import parse_orders, shafts_of
 from rig_nodes.analysis.quality import Quality
 from rig_nodes.analysis.result import OrderTrackResult
-from rig_nodes.analysis.tracker import (DEFAULT_OUTPUT_RATE_HZ, MIN_PASSBAND_HZ, PASSBAND_MARGIN,
-                                        record_order_frequencies, track_orders)
+from rig_nodes.analysis.tracker import (DEFAULT_OUTPUT_RATE_HZ, choose_bandwidth,
+                                        record_order_frequencies, record_passband, track_orders)
 from rig_nodes.errors import RigError
 
 SUMMARY_FILE = "summary.json"
@@ -74,6 +83,7 @@ class BagAnalysis:
     operating_range_source: str
     warnings: list[str] = field(default_factory=list)
     files: dict[str, Path] = field(default_factory=dict)
+    rejected_peaks: list[CriticalSpeed] = field(default_factory=list)   # and why (reasons)
 
     # -- summary ---------------------------------------------------------------------------
     def critical_speed_dicts(self) -> list[dict[str, Any]]:
@@ -124,6 +134,13 @@ class BagAnalysis:
             "operating_range_rpm": {k: list(v) for k, v in self.operating_range_rpm.items()},
             "operating_range_source": self.operating_range_source,
             "critical_speeds": self.critical_speed_dicts(),
+            "rejected_peaks": [{"order": c.order, "probe": c.probe, "rpm": c.rpm,
+                                "time_s": c.time_s, "amplification_factor":
+                                c.amplification_factor,
+                                f"peak_amplitude_0pk_{c.unit}": c.peak_amplitude_0pk,
+                                "reasons": list(c.reasons)}
+                               for c in self.rejected_peaks],
+            "rejection_reasons": REJECTIONS,
             "peak_response": peak,
             "files": {k: p.name for k, p in self.files.items()},
             "warnings": list(self.warnings),
@@ -231,6 +248,21 @@ def one_per_resonance(criticals: list[CriticalSpeed]) -> list[CriticalSpeed]:
     return [max(g, key=lambda c: c.peak_amplitude_0pk) for g in groups]
 
 
+def rejection_notes(rejected: list[CriticalSpeed]) -> list[str]:
+    """One line per order: how many amplitude peaks were not taken as critical speeds, where,
+    and why (bode.REJECTIONS; a peak may fail several tests)."""
+    notes = []
+    for order in sorted({c.order for c in rejected}):
+        peaks = [c for c in rejected if c.order == order]
+        counts = {r: sum(r in c.reasons for c in peaks) for r in REJECTIONS}
+        why = ", ".join(f"{r} {n}" for r, n in counts.items() if n)
+        rpm = [c.rpm for c in peaks]
+        notes.append(f"{order}: {len(peaks)} amplitude peak{'s' if len(peaks) > 1 else ''} "
+                     f"at {min(rpm):.0f}-{max(rpm):.0f} r/min not taken as critical speeds "
+                     f"({why}; rejected_peaks in {SUMMARY_FILE} says why)")
+    return notes
+
+
 def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: Any = None,
                 operating_range_rpm: Any = None, schedule: Any = None, plots: bool = True,
                 probes_topic: str = PROBES_TOPIC, shaft_topic: str = SHAFT_TOPIC,
@@ -251,12 +283,15 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
     if not ranges and operating_range_rpm is None and schedule is None:
         ranges, source, notes = resolve_ranges(recorded_schedule=record.schedule_name)
     result, notes_track = track_record(record, order_list, bandwidth_hz, output_rate_hz)
-    criticals = []
+    criticals, rejected = [], []
     for o in [o for o in result.orders if o.harmonic == 1]:
-        criticals += find_critical_speeds(result, ranges.get(o.shaft), orders=[o])
+        for cs in find_critical_speeds(result, ranges.get(o.shaft), orders=[o],
+                                       include_rejected=True):
+            (criticals if cs.is_resonance else rejected).append(cs)
     criticals.sort(key=lambda c: (c.time_s, c.order, c.probe))
     analysis = BagAnalysis(Path(bag_path), record, result, criticals, ranges, source,
-                           record.warnings + notes + notes_track)
+                           record.warnings + notes + notes_track + rejection_notes(rejected),
+                           rejected_peaks=rejected)
     if output_dir is not None:
         analysis.write(output_dir, plots=plots)
     return analysis
@@ -271,14 +306,15 @@ def track_record(record: BagRecord, orders, bandwidth_hz: Any = None,
     sweep, the highest order frequency), so all segments are estimated alike."""
     order_list = parse_orders(orders)
     shafts = shafts_of(order_list)
-    freq = max(_max_order_frequency(seg, order_list, record.fs_hz) for seg in record.segments)
-    passband = max(MIN_PASSBAND_HZ, PASSBAND_MARGIN * freq)
-    if bandwidth_hz is None:
-        sweep = max(_sweep_rate(seg, order_list, record.fs_hz) for seg in record.segments)
-        bandwidth_hz = bw.auto_bandwidth(sweep)
-        source = f"auto: max(0.5 Hz, sqrt(sweep rate {sweep:.3g} Hz/s))"
-    else:
-        source = "given"
+    freqs = [_order_freqs(seg, order_list, record.fs_hz) for seg in record.segments]
+    passband = max(record_passband(f) for f, _ in freqs)
+    sweep = max(bw.max_sweep_rate(f, dt) for f, dt in freqs)
+    longest_s = max(seg.n_samples for seg in record.segments) / record.fs_hz
+    # automatic: from the fastest sweep and the longest segment; the passband widens
+    # until the bandwidth fits the estimation rate (a short or steady run included)
+    bandwidth_hz, source, passband = choose_bandwidth(
+        record.fs_hz, inputs.optional_positive("bandwidth_hz", bandwidth_hz, "Hz"), sweep,
+        longest_s, passband, widen_passband=True)
     parts, notes = [], []
     ok_segments = []
     for seg in record.segments:
@@ -326,16 +362,6 @@ def _order_freqs(seg, orders, fs: float) -> tuple[np.ndarray, float]:
     shafts = shafts_of(orders)
     angles = np.column_stack([seg.angles[s] for s in shafts])
     return record_order_frequencies(angles, shafts, orders, fs)
-
-
-def _max_order_frequency(seg, orders, fs: float) -> float:
-    freq, _ = _order_freqs(seg, orders, fs)
-    return float(np.max(np.abs(freq)))
-
-
-def _sweep_rate(seg, orders, fs: float) -> float:
-    freq, dt = _order_freqs(seg, orders, fs)
-    return bw.max_sweep_rate(freq, dt)
 
 
 def _speed_rates(result: OrderTrackResult) -> dict[str, np.ndarray]:

@@ -53,6 +53,19 @@ Because the measurement is real, each line also has a mirror at -f: any pair
 with ``|f_i + f_j|`` below the threshold (including an order with itself:
 2f) is flagged too, which covers standstill and very low speed.  The test
 suite measures the error against the separation for a resonance crossing.
+
+Minimum order frequency.  Below ``f = MIN_ORDER_BANDWIDTHS * B`` (= B) an
+order and its own mirror line are closer than the resolvable 2B and its
+carrier turns less than once per settling time: the data cannot tell its
+envelope from a static offset, and at standstill not at all.  There the
+order is not estimated (kalman.py: inactive, held at the prior; reported
+with amplitude 0 and LOW_SNR) and it starts afresh when it speeds up again.
+
+Record length.  A smoother of bandwidth B needs 1/B of data on each side of
+an estimate (SETTLING otherwise), so on a record of T seconds the automatic
+bandwidth is at least ``RECORD_BANDWIDTHS / T`` (= 4 / T): half of a short
+record is then settled.  A one-second record gets B >= 4 Hz; runs of 8 s
+and longer are not affected.
 """
 
 from __future__ import annotations
@@ -65,6 +78,8 @@ SQRT2_MINUS_1 = math.sqrt(2.0) - 1.0
 SETTLE_BANDWIDTHS = 1.0          # settling time = SETTLE_BANDWIDTHS / B
 CLOSE_BANDWIDTHS = 2.0           # ORDERS_TOO_CLOSE when |f_i - f_j| < 2 B
 MIN_AUTO_BANDWIDTH_HZ = 0.5      # floor of the automatic bandwidth
+MIN_ORDER_BANDWIDTHS = 1.0       # orders below B (x this) are not estimated
+RECORD_BANDWIDTHS = 4.0          # automatic B >= this / record length
 MAX_BANDWIDTH_FRACTION = 0.02    # B must stay below 2 % of the estimation rate
 DEFAULT_STREAM_BANDWIDTH_HZ = 2.0  # = sqrt(4 Hz/s): a 1xLP run-up 0 -> 7000 r/min in 30 s
 
@@ -96,9 +111,26 @@ def settling_time(bandwidth_hz: float) -> float:
     return SETTLE_BANDWIDTHS / bandwidth_hz
 
 
-def auto_bandwidth(sweep_rate_hz_per_s: float) -> float:
-    """Automatic bandwidth B = max(0.5 Hz, sqrt(sweep rate)) (see module doc)."""
-    return max(MIN_AUTO_BANDWIDTH_HZ, math.sqrt(max(0.0, sweep_rate_hz_per_s)))
+def auto_bandwidth(sweep_rate_hz_per_s: float, record_s: float | None = None) -> float:
+    """Automatic bandwidth B = max(0.5 Hz, sqrt(sweep rate), 4 / record length)
+    (see module doc); `record_s` None: a stream, no length limit."""
+    b = max(MIN_AUTO_BANDWIDTH_HZ, math.sqrt(max(0.0, sweep_rate_hz_per_s)))
+    if record_s is not None and record_s > 0.0:
+        b = max(b, RECORD_BANDWIDTHS / record_s)
+    return b
+
+
+def auto_bandwidth_source(sweep_rate_hz_per_s: float, record_s: float | None = None) -> str:
+    """How `auto_bandwidth` chose, for the result's meta and the report."""
+    text = f"auto: max(0.5 Hz, sqrt(sweep rate {sweep_rate_hz_per_s:.3g} Hz/s)"
+    if record_s is not None and record_s > 0.0:
+        text += f", {RECORD_BANDWIDTHS:g} / record length {record_s:.3g} s"
+    return text + ")"
+
+
+def min_order_frequency(bandwidth_hz: float) -> float:
+    """Lowest order frequency (Hz) the tracker estimates (see module doc)."""
+    return MIN_ORDER_BANDWIDTHS * bandwidth_hz
 
 
 def max_sweep_rate(order_freq_hz: np.ndarray, dt_s: float) -> float:

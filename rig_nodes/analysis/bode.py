@@ -21,6 +21,28 @@ does it on an ADRE plot:
 
 Peaks inside flagged windows are reported with the OR of the flags there.
 
+A peak is only a critical speed if the sweep made it (`REJECTIONS` names the
+reasons; `find_critical_speeds(..., include_rejected=True)` returns the
+rejected peaks with their `reasons`):
+
+* ``noise``: the peak estimate is LOW_SNR: its phase, hence its half-power
+  points and phase turn, are noise (e.g. 1xLP at 300 r/min: 0.006 um);
+* ``data edge``: the half-power level is not reached inside the data, or the
+  band holds estimates flagged SETTLING or DROPPED_INPUT (start or end of the
+  data, a gap, a standstill): the smoother lacks data on one side, and a cut
+  bag ends in such a window;
+* ``not swept``: somewhere between the half-power points the speed does not
+  move in the peak's direction at `MIN_SWEEP_RATE_RPM_S` or more: the
+  amplitude changed at (nearly) constant speed -- a dwell, a start transient
+  decaying, the drive settling onto a hold speed;
+* ``sweep edge``: the ramp through the peak does not go on for at least half
+  the half-power band beyond each half-power point: the fall may be the end
+  of the ramp (the response settling at the hold speed), not the resonance;
+* ``absurd AF``: AF above `MAX_PLAUSIBLE_AF` (50: a damping ratio below 1 %,
+  less than a rotor on its bearings has; a dwell or the end of a ramp gives
+  AFs of hundreds to thousands);
+* ``no phase turn``: less than `min_phase_change_deg` between N1 and N2.
+
 Separation margin (API RP 684, Standard Paragraph SP6.8.2.10; the same rule is
 API 617 7th ed. 2.6.2.10 / 8th ed. 4.8.2.10 / 9th ed. 6.8.2.10; cross-checked
 against the `api_report` module of the ROSS rotordynamics package):
@@ -45,7 +67,7 @@ import numpy as np
 
 from rig_nodes.analysis import inputs
 from rig_nodes.analysis.orders import Order
-from rig_nodes.analysis.quality import flag_names
+from rig_nodes.analysis.quality import Quality, flag_names
 from rig_nodes.analysis.result import AmplitudeViews, OrderTrackResult
 from rig_nodes.errors import RigError
 
@@ -53,6 +75,19 @@ HALF_POWER = 1.0 / math.sqrt(2.0)
 AF_CRITICALLY_DAMPED = 2.5
 DEFAULT_MIN_PHASE_CHANGE_DEG = 45.0
 PEAK_FIT_LEVEL = 0.97     # parabola fit band: asymmetry bias < 0.06 % for zeta <= 0.1
+MAX_PLAUSIBLE_AF = 50.0   # zeta < 1 %: not a rotor on its bearings
+MIN_SWEEP_RATE_RPM_S = 1.0  # slower is a dwell (schedules ramp at tens of r/min/s)
+SWEEP_EDGE_BANDS = 0.5    # the ramp must go on this many half-power bands beyond N1, N2
+REJECTIONS = {
+    "noise": "amplitude at the noise floor (LOW_SNR at the peak)",
+    "data edge": "at the edge of the data (half-power band not inside the settled data)",
+    "not swept": f"not swept (speed ramping slower than {MIN_SWEEP_RATE_RPM_S:g} r/min/s "
+                 "somewhere in the half-power band)",
+    "sweep edge": "at the edge of the swept range (the ramp ends within half a half-power "
+                  "band of it)",
+    "absurd AF": f"amplification factor above {MAX_PLAUSIBLE_AF:g}",
+    "no phase turn": "phase lag turns too little between the half-power points",
+}
 
 
 # -- API 684 separation margin ------------------------------------------------------------
@@ -160,11 +195,12 @@ class CriticalSpeed:
     half_power_rpm: tuple[float, float]
     amplification_factor: float
     phase_change_deg: float           # change of Bently phase lag from N1 to N2
-    is_resonance: bool
+    is_resonance: bool                # passes every test of the module doc
     separation_margin_pct: float | None
     required_margin_pct: float | None
     margin_ok: bool | None
     flags: int
+    reasons: tuple[str, ...] = ()     # why it is not a critical speed (REJECTIONS keys)
 
     @property
     def flag_names(self) -> list[str]:
@@ -173,6 +209,7 @@ class CriticalSpeed:
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         d["half_power_rpm"] = list(self.half_power_rpm)
+        d["reasons"] = list(self.reasons)
         d[f"peak_amplitude_0pk_{self.unit}"] = d.pop("peak_amplitude_0pk")
         d[f"peak_amplitude_pkpk_{self.unit}"] = d.pop("peak_amplitude_pkpk")
         d["flag_names"] = self.flag_names
@@ -226,10 +263,13 @@ def peaks_with_prominence(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def critical_speeds_of_curve(curve: BodeCurve, rng: tuple[float, float] | None,
                              min_phase_change_deg: float) -> list[CriticalSpeed]:
+    """Every half-power-prominent peak of the curve, with `reasons` it is not a critical
+    speed (empty if it is one)."""
     amp, rpm = curve.amplitude_0pk, curve.speed_rpm
     if len(amp) < 3:
         return []
     lag = curve.phase_lag_unwrapped_deg
+    rate = np.gradient(rpm, curve.times)
     peaks, prominences = peaks_with_prominence(amp)
     out = []
     for p, prom in zip(peaks, prominences):
@@ -237,21 +277,29 @@ def critical_speeds_of_curve(curve: BodeCurve, rng: tuple[float, float] | None,
             continue
         level = amp[p] * HALF_POWER
         i1, i2 = _crossing(amp, p, level, -1), _crossing(amp, p, level, +1)
+        reasons = []
+        if curve.quality[p] & Quality.LOW_SNR:
+            reasons.append("noise")
         if i1 is None or i2 is None:
+            reasons.append("data edge")
+            out.append(_unbounded_peak(curve, p, i1, i2, reasons))
             continue
+        lo_i, hi_i = int(math.floor(i1)), int(math.ceil(i2)) + 1
+        flags = int(np.bitwise_or.reduce(curve.quality[lo_i:hi_i].astype(np.int64)))
+        if flags & (Quality.SETTLING | Quality.DROPPED_INPUT):
+            reasons.append("data edge")
         n1, n2 = _at(rpm, i1), _at(rpm, i2)
-        seg = rpm[int(math.floor(i1)):int(math.ceil(i2)) + 1]
-        steps = np.diff(seg)
-        if not (np.all(steps > 0) or np.all(steps < 0)):
-            continue            # speed not monotonic across the peak: no speed peak
+        reasons += _sweep_problems(rpm, rate, lo_i, hi_i, n1, n2)
         n_peak, a_peak = _refine_peak(rpm, amp, p, i1, i2)
         dphi = _at(lag, i2) - _at(lag, i1)
         rpm_phase = _phase_midpoint(rpm, lag, i1, i2)
-        af = n_peak / abs(n2 - n1)
-        lo_i, hi_i = int(math.floor(i1)), int(math.ceil(i2)) + 1
-        flags = int(np.bitwise_or.reduce(curve.quality[lo_i:hi_i].astype(np.int64)))
+        af = n_peak / abs(n2 - n1) if n2 != n1 else math.inf
+        if not af <= MAX_PLAUSIBLE_AF:
+            reasons.append("absurd AF")
+        if abs(dphi) < min_phase_change_deg:
+            reasons.append("no phase turn")
         margin = required = ok = None
-        if rng is not None:
+        if rng is not None and not reasons:
             margin, side = separation_margin_pct(n_peak, rng)
             required = required_separation_margin_pct(af, side)
             ok = bool(af < AF_CRITICALLY_DAMPED or margin >= required)
@@ -262,10 +310,44 @@ def critical_speeds_of_curve(curve: BodeCurve, rng: tuple[float, float] | None,
             peak_amplitude_0pk=float(a_peak), peak_amplitude_pkpk=float(2.0 * a_peak),
             half_power_rpm=(float(min(n1, n2)), float(max(n1, n2))),
             amplification_factor=float(af), phase_change_deg=float(dphi),
-            is_resonance=bool(abs(dphi) >= min_phase_change_deg),
+            is_resonance=not reasons,
             separation_margin_pct=margin, required_margin_pct=required, margin_ok=ok,
-            flags=flags))
+            flags=flags, reasons=tuple(reasons)))
     return out
+
+
+def _sweep_problems(rpm, rate, lo_i: int, hi_i: int, n1: float, n2: float) -> list[str]:
+    """'not swept' / 'sweep edge' for the half-power band rows lo_i..hi_i-1 (module doc)."""
+    sign = 1.0 if n2 >= n1 else -1.0
+    swept = sign * rate >= MIN_SWEEP_RATE_RPM_S
+    if n1 == n2 or not swept[lo_i:hi_i].all():
+        return ["not swept"]
+    # the ramp through the band: the swept rows around it
+    start, end = lo_i, hi_i - 1
+    while start > 0 and swept[start - 1]:
+        start -= 1
+    while end + 1 < len(rpm) and swept[end + 1]:
+        end += 1
+    need = SWEEP_EDGE_BANDS * abs(n2 - n1)
+    if abs(n1 - rpm[start]) < need or abs(rpm[end] - n2) < need:
+        return ["sweep edge"]
+    return []
+
+
+def _unbounded_peak(curve: BodeCurve, p: int, i1, i2, reasons) -> CriticalSpeed:
+    """A peak whose half-power level is not reached on one side: no AF, no phase turn."""
+    rpm = curve.speed_rpm
+    ends = [_at(rpm, i) if i is not None else math.nan for i in (i1, i2)]
+    return CriticalSpeed(
+        rpm=float(rpm[p]), rpm_phase=None, order=curve.order.name, probe=curve.channel,
+        unit=curve.unit, time_s=float(curve.times[p]),
+        direction="run-up" if p + 1 < len(rpm) and rpm[p + 1] >= rpm[p] else "coast-down",
+        peak_amplitude_0pk=float(curve.amplitude_0pk[p]),
+        peak_amplitude_pkpk=float(2.0 * curve.amplitude_0pk[p]),
+        half_power_rpm=(ends[0], ends[1]), amplification_factor=math.nan,
+        phase_change_deg=math.nan, is_resonance=False, separation_margin_pct=None,
+        required_margin_pct=None, margin_ok=None,
+        flags=int(curve.quality[p]), reasons=tuple(reasons))
 
 
 def _crossing(amp: np.ndarray, p: int, level: float, direction: int) -> float | None:

@@ -17,7 +17,33 @@ rows of x_{t|t-1} and P_{t|t-1}:
     x_{t|N} = x_{t|t-1} + P_{t|t-1} r_{t-1},   r_N = 0.
 
 With a diffuse prior on the first state this is exactly the global
-Vold-Kalman least-squares solution (vold_kalman_ls.py checks that).
+Vold-Kalman least-squares solution (vold_kalman_ls.py checks that).  The
+prior is diffuse in the envelope's level (variance DIFFUSE_PRIOR) and in its
+slope per step only as far as an envelope can move: its whole prior spread
+within one settling time 1/B (variance DIFFUSE_PRIOR (B/fs)^2).  An
+uncorrelated prior on a[t-1] (slope variance 2 x DIFFUSE_PRIOR) made every
+direction the data does not see yet grow like 2e6 t^2 per step -- to 9e9 in
+a run-up starting at 2 Hz, close to where rounding breaks the recursion.  The
+smoother matches the least-squares solution as closely as before (3e-7 of
+the largest amplitude in test_order_tracking.py).
+
+Orders without a usable frequency.  An order whose frequency is below the
+minimum (standstill, or turning so slowly that its line and its mirror at -f
+are not resolved, bandwidth.min_order_frequency) has no measurement the data
+can attribute to it: its carrier does not turn, and the part of its 2-pole
+state the constant measurement vector does not see would be an integrated
+random walk -- covariance growing like t^3, the estimate drifting along its
+last slope, and after ~15 s the rounding of that covariance makes S <= 0
+(NaN sigmas, then a division by zero).  So such an order is *inactive* at that
+step: its measurement weight is zero and after the step its state is put back
+to the diffuse prior, uncorrelated with the others (a transition F = 0 with
+prior covariance, which the adjoint pass applies as well, so the smoother
+stays the exact smoother of that model).  When the order comes back it starts
+exactly like a fresh run.  As a guard against any other unobservable
+direction (two tracked lines held exactly on top of each other), an order
+whose predicted variance exceeds `MAX_VARIANCE` is reset the same way; so the
+covariance is bounded by construction, and S = 1 + h'Ph >= 1 (kept so against
+rounding) is never zero.
 """
 
 from __future__ import annotations
@@ -26,12 +52,20 @@ import numpy as np
 from numba import njit
 
 DIFFUSE_PRIOR = 1.0e6   # initial state variance in units of R: shrinkage 1e-6
+# Reset an order whose predicted variance (per component, units of R) exceeds this:
+# it then knows less about its state than the prior does.  A variance left to grow
+# in an unobservable direction loses positive definiteness near 5e10 (two orders
+# held on one line: the 1e-5 of the observed direction drowns in the rounding).
+MAX_VARIANCE = 1.0e3 * DIFFUSE_PRIOR
 
 
 @njit(cache=True)
-def _forward(y, theta, q, x, P, alpha, nv, j0, every, slot0,
-             kg, hv, ev, si, xo, po, xf, nvo):
-    """Steps j = j0 + t; every `every`-th j is an output, stored in row j // every - slot0."""
+def _forward(y, theta, act, q, w, x, P, alpha, nv, j0, every, slot0,
+             kg, hv, ev, si, rs, xo, po, xf, nvo):
+    """Steps j = j0 + t; every `every`-th j is an output, stored in row j // every - slot0.
+    act[t, k] = 0: order k is inactive at step t (no measurement, reset after it);
+    rs[t, k] = 1 records that order k's state was reset after step t (to the prior,
+    with slope variance w)."""
     m, n_ch = y.shape
     n_ord = theta.shape[1]
     n = 4 * n_ord
@@ -39,8 +73,12 @@ def _forward(y, theta, q, x, P, alpha, nv, j0, every, slot0,
     tmp = np.empty(n)
     for t in range(m):
         for k in range(n_ord):
-            hv[t, 2 * k] = np.cos(theta[t, k])
-            hv[t, 2 * k + 1] = -np.sin(theta[t, k])
+            if act[t, k]:
+                hv[t, 2 * k] = np.cos(theta[t, k])
+                hv[t, 2 * k + 1] = -np.sin(theta[t, k])
+            else:
+                hv[t, 2 * k] = 0.0
+                hv[t, 2 * k + 1] = 0.0
         # ph = P h (h is non-zero only at the 'current' entries 4k, 4k+1)
         for i in range(n):
             acc = 0.0
@@ -50,6 +88,8 @@ def _forward(y, theta, q, x, P, alpha, nv, j0, every, slot0,
         s = 1.0
         for k in range(n_ord):
             s += hv[t, 2 * k] * ph[4 * k] + hv[t, 2 * k + 1] * ph[4 * k + 1]
+        if not s >= 1.0:        # S = R + h'Ph >= R = 1; only rounding could say less
+            s = 1.0
         sinv = 1.0 / s
         si[t] = sinv
         for i in range(n):
@@ -105,10 +145,36 @@ def _forward(y, theta, q, x, P, alpha, nv, j0, every, slot0,
                     P[i, a] = 2.0 * cur - P[i, b]
                     P[i, b] = cur
                 P[a, a] += q
+        # inactive orders, and any whose variance ran away: back to the prior
+        for k in range(n_ord):
+            a = 4 * k
+            reset = act[t, k] == 0 or not P[a, a] + P[a + 1, a + 1] <= 2.0 * MAX_VARIANCE
+            rs[t, k] = 1 if reset else 0
+            if reset:
+                for r in range(4):
+                    row = a + r
+                    for c in range(n_ch):
+                        x[row, c] = 0.0
+                    for i in range(n):
+                        P[row, i] = 0.0
+                        P[i, row] = 0.0
+                _prior_block(P, a, w)
 
 
 @njit(cache=True)
-def _backward(kg, hv, ev, si, j0, every, slot0, xo, po, r, lo, hi, xs):
+def _prior_block(P, a, w):
+    """The prior of one order (rows a..a+3: current Re, Im, previous Re, Im): level
+    variance DIFFUSE_PRIOR, slope a[t] - a[t-1] of variance w, independent."""
+    for r in range(2):
+        cur, prev = a + r, a + 2 + r
+        P[cur, cur] = DIFFUSE_PRIOR
+        P[prev, prev] = DIFFUSE_PRIOR + w
+        P[cur, prev] = DIFFUSE_PRIOR
+        P[prev, cur] = DIFFUSE_PRIOR
+
+
+@njit(cache=True)
+def _backward(kg, hv, ev, si, rs, j0, every, slot0, xo, po, r, lo, hi, xs):
     """Adjoint pass over store rows hi-1 .. lo (step j = j0 + row), r in/out."""
     n, n_ch = r.shape
     n_ord = n // 4
@@ -118,8 +184,12 @@ def _backward(kg, hv, ev, si, j0, every, slot0, xo, po, r, lo, hi, xs):
             for rr in range(2):
                 a, b = 4 * k + rr, 4 * k + 2 + rr
                 for c in range(n_ch):
-                    ftr[a, c] = 2.0 * r[a, c] + r[b, c]
-                    ftr[b, c] = -r[a, c]
+                    if rs[t, k]:            # reset after step t: F = 0 for this order
+                        ftr[a, c] = 0.0
+                        ftr[b, c] = 0.0
+                    else:
+                        ftr[a, c] = 2.0 * r[a, c] + r[b, c]
+                        ftr[b, c] = -r[a, c]
         for c in range(n_ch):
             kfr = 0.0
             for i in range(n):
@@ -183,28 +253,36 @@ class KalmanOrderEstimator:
     """
 
     def __init__(self, n_orders: int, n_channels: int, q: float, output_every: int,
-                 noise_alpha: float):
+                 noise_alpha: float, slope_variance: float):
         self.n_ord, self.n_ch, self.q = n_orders, n_channels, float(q)
+        self.w = float(slope_variance)     # prior variance of the envelope slope per step
         self.n = 4 * n_orders
         self.every = int(output_every)
         self.alpha = float(noise_alpha)
         n, k2, c = self.n, 2 * n_orders, n_channels
-        self.steps = _Growable({"kg": (n,), "hv": (k2,), "ev": (c,), "si": ()}, {})
+        self.steps = _Growable({"kg": (n,), "hv": (k2,), "ev": (c,), "si": (),
+                                "rs": (n_orders,)}, {"rs": np.uint8})
+        # restart: per order, the step from which its state has run since the prior
+        # (the run's first step, or the step after its latest reset)
         self.outs = _Growable({"xo": (k2, c), "po": (k2, n), "xf": (k2, c), "nv": (c,),
-                               "xs": (k2, c), "speed": (2,), "accel": (2,), "sample": ()},
-                              {"sample": np.int64})
+                               "xs": (k2, c), "speed": (2,), "accel": (2,), "sample": (),
+                               "step": (), "restart": (n_orders,)},
+                              {"sample": np.int64, "step": np.int64, "restart": np.int64})
         self.reset()
 
     # -- run bookkeeping -------------------------------------------------------------
     def reset(self) -> None:
         """Start a new run: diffuse prior, empty store."""
         self.x = np.zeros((self.n, self.n_ch))
-        self.P = np.eye(self.n) * DIFFUSE_PRIOR
+        self.P = np.zeros((self.n, self.n))
+        for k in range(self.n_ord):
+            _prior_block(self.P, 4 * k, self.w)
         self.nv = np.zeros((2, self.n_ch))
         self.steps.size = self.outs.size = 0
         self.first_step = None        # j of the first step of the run
         self.base_step = 0            # j of store row 0
         self.base_out = 0             # ordinal of output row 0
+        self._restart = np.zeros(self.n_ord, dtype=np.int64)
 
     @property
     def stored_end(self) -> int:
@@ -212,13 +290,16 @@ class KalmanOrderEstimator:
         return self.base_step + self.steps.size
 
     def forward(self, steps: np.ndarray, theta: np.ndarray, signals: np.ndarray,
-                speeds: np.ndarray, accels: np.ndarray, samples: np.ndarray) -> None:
+                speeds: np.ndarray, accels: np.ndarray, samples: np.ndarray,
+                active: np.ndarray) -> None:
+        """active (m, K) bool: the order has a usable frequency at that step."""
         m = len(steps)
         if m == 0:
             return
         if self.first_step is None:
             self.first_step = self.base_step = int(steps[0])
             self.base_out = -(-self.first_step // self.every)
+            self._restart[:] = self.first_step
         j0 = int(steps[0])
         if j0 != self.stored_end:
             raise AssertionError("decimated steps must be contiguous within a run")
@@ -231,17 +312,37 @@ class KalmanOrderEstimator:
         if n_out and first_out - self.base_out != o0:
             # the numba kernel does not bounds-check: refuse to write anywhere else
             raise AssertionError("output slots out of step with the output store")
-        _forward(signals, theta, self.q, self.x, self.P, self.alpha, self.nv,
-                 j0, self.every, self.base_out,
-                 st["kg"][r0:], st["hv"][r0:], st["ev"][r0:], st["si"][r0:],
+        _forward(signals, theta, np.ascontiguousarray(active, dtype=np.uint8), self.q, self.w,
+                 self.x, self.P, self.alpha, self.nv, j0, self.every, self.base_out,
+                 st["kg"][r0:], st["hv"][r0:], st["ev"][r0:], st["si"][r0:], st["rs"][r0:],
                  ou["xo"], ou["po"], ou["xf"], ou["nv"])
+        # a reset after step t restarts the order at t + 1
+        rs = st["rs"][r0:r0 + m].astype(bool)
+        restart = np.where(rs, (j0 + 1 + np.arange(m))[:, None], -1)
+        restart = np.vstack([self._restart[None, :], restart])
+        restart = np.maximum.accumulate(restart, axis=0)   # [t]: latest restart <= j0 + t
         if n_out:
             pick = slice((first_out * self.every) - j0, m, self.every)
             ou["speed"][o0:o0 + n_out, :speeds.shape[1]] = speeds[pick]
             ou["accel"][o0:o0 + n_out, :accels.shape[1]] = accels[pick]
             ou["sample"][o0:o0 + n_out] = samples[pick]
+            ou["step"][o0:o0 + n_out] = steps[pick]
+            ou["restart"][o0:o0 + n_out] = restart[:-1][pick]
+        self._restart[:] = restart[-1]
         st.size += m
         ou.size += n_out
+
+    def next_resets(self, out_steps: np.ndarray) -> np.ndarray:
+        """(n, K): per output step j and order, the first stored step t >= j after which
+        the order was reset (its estimate has no data beyond t); a large value if none."""
+        rs = self.steps["rs"][:self.steps.size].astype(bool)
+        out = np.full((len(out_steps), self.n_ord), np.iinfo(np.int64).max // 2, np.int64)
+        for k in range(self.n_ord):
+            at = np.flatnonzero(rs[:, k]) + self.base_step
+            pos = np.searchsorted(at, out_steps)
+            ok = pos < len(at)
+            out[ok, k] = at[pos[ok]]
+        return out
 
     def smooth(self, back_end: int) -> None:
         """Backward pass from step back_end - 1 (r = 0 there) to the store start;
@@ -249,7 +350,7 @@ class KalmanOrderEstimator:
         st, ou = self.steps, self.outs
         hi = back_end - self.base_step
         r = np.zeros((self.n, self.n_ch))
-        _backward(st["kg"], st["hv"], st["ev"], st["si"], self.base_step, self.every,
+        _backward(st["kg"], st["hv"], st["ev"], st["si"], st["rs"], self.base_step, self.every,
                   self.base_out, ou["xo"], ou["po"], r, 0, hi, ou["xs"])
 
     def output_rows(self, step_lo: int, step_hi: int) -> slice:

@@ -12,8 +12,9 @@ from enum import IntFlag
 class Quality(IntFlag):
     OK = 0
     ORDERS_TOO_CLOSE = 1   # another order (or the order's own mirror) within c*B
-    LOW_SNR = 2            # phase 1-sigma uncertainty above the threshold, or order
-                           # above the anti-alias passband
+    LOW_SNR = 2            # phase 1-sigma uncertainty above the threshold, order above
+                           # the anti-alias passband, or below the minimum order frequency
+                           # (standstill: no estimate, amplitude 0)
     SETTLING = 4           # within one settling time of the start/end of the data
     DROPPED_INPUT = 8      # within one settling time of a gap in the input
 

@@ -30,11 +30,12 @@ from typing import Any
 
 import numpy as np
 
+from rig_nodes import validation
 from rig_nodes.analysis import bandwidth as bw
 from rig_nodes.analysis import inputs
-from rig_nodes.analysis.decimation import (DecimationPlan, StreamingDecimator,
+from rig_nodes.analysis.decimation import (OVERSAMPLING, DecimationPlan, StreamingDecimator,
                                            plan_decimation)
-from rig_nodes.analysis.kalman import KalmanOrderEstimator
+from rig_nodes.analysis.kalman import DIFFUSE_PRIOR, KalmanOrderEstimator
 from rig_nodes.analysis.orders import Order, parse_orders, shafts_of
 from rig_nodes.analysis.quality import Quality
 from rig_nodes.analysis.result import OrderTrackResult
@@ -101,27 +102,59 @@ class TrackerSetup:
         return "kalman-filter" if self.lag_steps == 0 else "kalman-fixed-lag"
 
 
+def fitting_passband(bandwidth_hz: float) -> float:
+    """Narrowest anti-alias passband whose estimation rate (>= 3 x passband, decimation.py)
+    keeps the bandwidth below 2 % of it (1 % spare for the integer decimation factor)."""
+    return 1.01 * bandwidth_hz / (bw.MAX_BANDWIDTH_FRACTION * OVERSAMPLING)
+
+
+def choose_bandwidth(fs_hz: float, bandwidth_hz: float | None,
+                     sweep_rate_hz_per_s: float | None, record_s: float | None,
+                     passband_hz: float, widen_passband: bool) -> tuple[float, str, float]:
+    """(bandwidth, how it was chosen, passband).
+
+    Given: used as is.  Otherwise automatic from the sweep rate and the record length
+    (bandwidth.auto_bandwidth), or the streaming default.  With `widen_passband` (the
+    passband was not given) the passband is widened until the bandwidth fits the
+    estimation rate, so an automatic bandwidth is never refused; one that still does
+    not fit (the estimation rate is already the sample rate) is capped and says so.
+    A given bandwidth that cannot fit is an error naming the allowed range."""
+    if bandwidth_hz is not None:
+        bandwidth, source = float(bandwidth_hz), "given"
+    elif sweep_rate_hz_per_s is not None:
+        bandwidth = bw.auto_bandwidth(sweep_rate_hz_per_s, record_s)
+        source = bw.auto_bandwidth_source(sweep_rate_hz_per_s, record_s)
+    else:
+        bandwidth, source = bw.DEFAULT_STREAM_BANDWIDTH_HZ, "streaming default"
+    if widen_passband:
+        passband_hz = max(passband_hz, fitting_passband(bandwidth))
+    fs_est = plan_decimation(fs_hz, passband_hz).fs_out_hz
+    b_max = bw.MAX_BANDWIDTH_FRACTION * fs_est
+    if not bandwidth < b_max:
+        if source == "given":
+            why = (f"the estimation rate is at most the sample rate {fs_hz:g} Hz"
+                   if widen_passband else "raise max_order_hz to estimate faster")
+            raise validation.fail("bandwidth_hz", bandwidth,
+                                  f"must be > 0 and < {b_max:.4g} Hz "
+                                  f"({bw.MAX_BANDWIDTH_FRACTION:g} x the estimation rate "
+                                  f"{fs_est:.6g} Hz; {why})")
+        bandwidth = 0.999 * b_max
+        source += f"; capped at {bw.MAX_BANDWIDTH_FRACTION:g} x the estimation rate"
+    return bandwidth, source, passband_hz
+
+
 def make_setup(fs_hz: Any, orders: Any, channel_names: tuple[str, ...], unit: Any,
                bandwidth_hz: float | None, sweep_rate_hz_per_s: float | None,
                passband_hz: float, output_rate_hz: Any, lag_s: Any,
-               low_snr_phase_deg: Any, offline: bool) -> TrackerSetup:
+               low_snr_phase_deg: Any, offline: bool, *, record_s: float | None = None,
+               widen_passband: bool = False) -> TrackerSetup:
     fs = inputs.positive("fs", fs_hz, "Hz")
     orders = parse_orders(orders)
     unit = inputs.string("unit", unit)
+    bandwidth, source, passband_hz = choose_bandwidth(
+        fs, bandwidth_hz, sweep_rate_hz_per_s, record_s, passband_hz, widen_passband)
     plan = plan_decimation(fs, passband_hz)
     fs_est = plan.fs_out_hz
-    b_max = bw.MAX_BANDWIDTH_FRACTION * fs_est
-    if bandwidth_hz is not None:
-        bandwidth, source = bandwidth_hz, "given"
-    elif sweep_rate_hz_per_s is not None:
-        bandwidth = min(bw.auto_bandwidth(sweep_rate_hz_per_s), 0.999 * b_max)
-        source = f"auto: max(0.5 Hz, sqrt(sweep rate {sweep_rate_hz_per_s:.3g} Hz/s))"
-    else:
-        bandwidth, source = bw.DEFAULT_STREAM_BANDWIDTH_HZ, "streaming default"
-    if not bandwidth < b_max:
-        raise RigError(f"bandwidth_hz = {bandwidth!r}: must be < {b_max:.4g} Hz "
-                       f"({bw.MAX_BANDWIDTH_FRACTION:g} x the estimation rate "
-                       f"{fs_est:.6g} Hz; raise max_order_hz to estimate faster)")
     if output_rate_hz is None:
         every = 1
     else:
@@ -152,9 +185,11 @@ class _TrackerCore:
         n_ch, n_sh = len(setup.channel_names), len(setup.shafts)
         self.dec = StreamingDecimator(setup.plan, n_ch, n_sh)
         alpha = 1.0 / max(1.0, bw.settling_time(setup.bandwidth_hz) * setup.fs_est_hz)
+        slope = DIFFUSE_PRIOR * (setup.bandwidth_hz / setup.fs_est_hz) ** 2
         self.est = KalmanOrderEstimator(len(setup.orders), n_ch, setup.q, setup.output_every,
-                                        alpha)
+                                        alpha, slope)
         self.noise_gain = bw.noise_gain(setup.bandwidth_hz, setup.fs_est_hz)
+        self.min_order_hz = bw.min_order_frequency(setup.bandwidth_hz)
         self.t_origin: float | None = None
         self.run_after_gap = False
         self._next_segment: int | None = None
@@ -174,9 +209,17 @@ class _TrackerCore:
         blk = self.dec.push(signals, angles)
         if len(blk) == 0:
             return []
-        theta = blk.angles[:, self.s.shaft_index] * self.s.harmonics
-        self.est.forward(blk.step, theta, blk.signals, blk.speeds, blk.accels, blk.sample)
+        s = self.s
+        theta = blk.angles[:, s.shaft_index] * s.harmonics
+        active = self.order_frequencies(blk.speeds) >= self.min_order_hz
+        self.est.forward(blk.step, theta, blk.signals, blk.speeds, blk.accels, blk.sample,
+                         active)
         return self._emit_ready()
+
+    def order_frequencies(self, speeds: np.ndarray) -> np.ndarray:
+        """|order frequency| (Hz), (n, K), from shaft speeds (n, S) in rad/s."""
+        s = self.s
+        return np.abs(speeds[:, s.shaft_index]) * s.harmonics / (2.0 * math.pi)
 
     def _emit_ready(self) -> list[dict]:
         lag, est = self.s.lag_steps, self.est
@@ -220,15 +263,21 @@ class _TrackerCore:
         x = states[rows]
         amp = x[:, 0::2, :] + 1j * x[:, 1::2, :]
         last_step = est.stored_end - 1 if end_reason else None
+        steps = outs["step"][rows].copy()
+        # how much data each order's estimate rests on since / until its state was
+        # reset (standstill); the smoother also sees the resets after it
+        support = {"steps": steps, "since": steps[:, None] - outs["restart"][rows]}
+        if self.s.lag_steps != 0:
+            support["until"] = est.next_resets(steps) - steps[:, None]
         return self.assemble(outs["sample"][rows].copy(),
                              amp.copy(),
                              outs["speed"][rows, :len(self.s.shafts)].copy(),
                              outs["accel"][rows, :len(self.s.shafts)].copy(),
                              outs["nv"][rows].copy(),
-                             est.first_step, last_step, end_reason)
+                             est.first_step, last_step, end_reason, support)
 
     def assemble(self, samples, amp, speeds, accels, noise_var, first_step, last_step,
-                 end_reason) -> dict:
+                 end_reason, support: dict | None = None) -> dict:
         s = self.s
         times = self.time_of_sample(samples).astype(float)
         sigma = np.sqrt(2.0 * self.noise_gain * noise_var)[:, None, :] \
@@ -250,6 +299,18 @@ class _TrackerCore:
             late = self.time_of_step(last_step) - times < settle
             quality[late] |= np.uint8(Quality.SETTLING if end_reason == "end"
                                       else Quality.DROPPED_INPUT)
+        # An order without a usable frequency (standstill) has no estimate: 0, LOW_SNR.
+        # Within one settling time of such a stretch its estimate lacks support: SETTLING.
+        inactive = np.abs(freq) < self.min_order_hz
+        amp = np.where(inactive[:, :, None], 0.0, amp)
+        quality[inactive] |= np.uint8(Quality.LOW_SNR)
+        if support is not None:
+            settle_steps = settle * s.fs_est_hz
+            since = support["since"]
+            fresh = (support["steps"][:, None] - since > first_step) & (since < settle_steps)
+            if "until" in support:
+                fresh |= support["until"] < settle_steps
+            quality[fresh] |= np.uint8(Quality.SETTLING)
         return {"times": times, "amplitude": amp, "quality": quality, "sigma": sigma,
                 "speeds": speeds}
 
@@ -292,6 +353,12 @@ def record_order_frequencies(angles: np.ndarray, shafts, orders, fs: float):
     return omega[:, idx] * harm / (2.0 * math.pi), dt
 
 
+def record_passband(order_freq_hz: np.ndarray) -> float:
+    """Offline passband before fitting the bandwidth: 1.1 x the highest order frequency
+    of the record, at least 50 Hz."""
+    return max(MIN_PASSBAND_HZ, PASSBAND_MARGIN * float(np.max(np.abs(order_freq_hz))))
+
+
 def track_orders(signals: Any, angles: Any, fs: Any, orders: Any = None,
                  bandwidth_hz: Any = None, *, channel_names: Any = None, unit: str = "um",
                  t0: Any = 0.0, output_rate_hz: Any = DEFAULT_OUTPUT_RATE_HZ,
@@ -303,8 +370,9 @@ def track_orders(signals: Any, angles: Any, fs: Any, orders: Any = None,
     unit, e.g. um).  angles: mapping shaft ('lp'/'hp') -> (n,) unwrapped angle
     (rad) at the same samples.  fs: sample rate (Hz).  orders: list like
     ['1xLP', '1xHP', '2xLP', '2xHP'] (default).  bandwidth_hz: envelope -3 dB
-    bandwidth; None picks sqrt(max sweep rate) (bandwidth.py).  method 'kalman'
-    (adjoint RTS smoother, O(n)) or 'ls' (global Vold-Kalman least squares,
+    bandwidth; None picks max(0.5 Hz, sqrt(max sweep rate), 4 / record length)
+    (bandwidth.py); without max_order_hz the passband widens until it fits.
+    method 'kalman' (adjoint RTS smoother, O(n)) or 'ls' (global Vold-Kalman least squares,
     banded solve; more memory).  Estimates are returned every 1/output_rate_hz
     (None: every decimated sample).
     """
@@ -320,11 +388,11 @@ def track_orders(signals: Any, angles: Any, fs: Any, orders: Any = None,
     shafts = shafts_of(order_list)
     ang = inputs.angle_matrix(angles, shafts, sig.shape[0], fs_v)
     freq, dt = record_order_frequencies(ang, shafts, order_list, fs_v)
-    passband = max_order if max_order is not None else \
-        max(MIN_PASSBAND_HZ, PASSBAND_MARGIN * float(np.max(np.abs(freq))))
+    passband = max_order if max_order is not None else record_passband(freq)
     sweep = bw.max_sweep_rate(freq, dt)
     setup = make_setup(fs_v, order_list, names, unit, bandwidth, sweep, passband,
-                       output_rate_hz, None, low_snr_phase_deg, offline=True)
+                       output_rate_hz, None, low_snr_phase_deg, offline=True,
+                       record_s=sig.shape[0] / fs_v, widen_passband=max_order is None)
     core = _TrackerCore(setup)
     core.t_origin = t_start
     if method == "kalman":
@@ -394,7 +462,8 @@ class StreamingOrderTracker:
         else:
             passband = inputs.positive("max_order_hz", max_order_hz, "Hz")
         self.setup = make_setup(fs_v, order_list, names, unit, bandwidth, sweep, passband,
-                                output_rate_hz, lag_s, low_snr_phase_deg, offline=False)
+                                output_rate_hz, lag_s, low_snr_phase_deg, offline=False,
+                                widen_passband=max_order_hz is None)
         self._core = _TrackerCore(self.setup)
         self._last_angles: np.ndarray | None = None
         # Small blocks are collected and run through the pipeline together: the

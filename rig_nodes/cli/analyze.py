@@ -12,7 +12,9 @@ def register(subparsers) -> None:
                     "separation margin) and writes bode_<order>.png, polar_<order>.png, "
                     "order_map_<probe>.png, bode.csv and summary.json. Amplitudes are 0-pk and "
                     "pk-pk; phase is the Bently lag (deg, 0-360) and the math phase. A damaged "
-                    "bag is analysed up to the damage, with a warning.")
+                    "bag is analysed up to the damage, with a warning. Amplitude peaks that "
+                    "are not swept resonances (noise, data or ramp edge, constant speed, "
+                    "AF > 50, no phase turn) are listed with the reason, not reported.")
     p.add_argument("bag", help="bag directory (or .mcap file)")
     p.add_argument("-o", "--output", metavar="DIR",
                    help="report folder (default: reports/<bag name>/ in the repository)")
@@ -20,7 +22,8 @@ def register(subparsers) -> None:
     p.add_argument("--orders", nargs="+", metavar="ORDER",
                    help="orders to track, e.g. 1xLP 1xHP 2xLP (default 1xLP 1xHP 2xLP 2xHP)")
     p.add_argument("--bandwidth", type=float, metavar="HZ",
-                   help="tracking bandwidth (default: automatic, sqrt of the sweep rate)")
+                   help="tracking bandwidth (default: automatic, sqrt of the fastest sweep "
+                        "rate, at least 0.5 Hz and 4 / record length)")
     p.add_argument("--operating-range", type=float, nargs=2, metavar=("MIN", "MCS"),
                    help="LP operating range, r/min (minimum operating speed, maximum "
                         "continuous speed) for the separation margins")

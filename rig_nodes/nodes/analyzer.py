@@ -25,7 +25,11 @@ reported as WARN on /diagnostics ("lost 2 blocks on /rig/probes (sequence
 20..21)"), and the tracker bridges the missing time: estimates within one
 settling time of the gap carry QUALITY_DROPPED_INPUT.  A malformed block
 (bad CDR, NaN samples, other channels) is rejected the same way and the node
-keeps running.  When no data has come for `idle_flush_s` (wall clock), or at
+keeps running; so does a block the tracker fails on for any other reason
+(logged as one line, counted as ``failed``; the tracker restarts with the next
+block).  At standstill (an order below the tracker's minimum frequency) the
+order is published with amplitude 0 and QUALITY_LOW_SNR (no estimate), and
+tracking resumes when the shafts turn.  When no data has come for `idle_flush_s` (wall clock), or at
 SIGINT/SIGTERM, the estimates still held back by the lag are published
 (flagged SETTLING at the end of the run).
 
@@ -47,7 +51,7 @@ import numpy as np  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
-from rig_interfaces.msg import OrderTrackArray, SampleBlock  # noqa: E402
+from rig_interfaces.msg import OrderTrack, OrderTrackArray, SampleBlock  # noqa: E402
 
 from rig_nodes import validation as v  # noqa: E402
 from rig_nodes.analysis import StreamingOrderTracker, parse_orders  # noqa: E402
@@ -134,7 +138,8 @@ class Analyzer(Node):
         self.encoder: OrderTrackArrayEncoder | None = None
         self.layout: tuple | None = None            # (channels, unit, fs) of the tracker
         self.counts = {"blocks probes": 0, "blocks shaft_block": 0, "pairs": 0,
-                       "estimates published": 0, "rejected": 0, "malformed": 0, "restarts": 0}
+                       "estimates published": 0, "rejected": 0, "malformed": 0, "failed": 0,
+                       "restarts": 0}
         self.lost = {TOPICS[k]: 0 for k in TOPICS}
         self.problems: dict[str, tuple[str, float]] = {}   # kind -> (text, wall time)
         self.last_data_wall = None
@@ -235,13 +240,19 @@ class Analyzer(Node):
                 return
         try:
             result = self.tracker.process(probes.data, pair.angles(self.shafts), pair.t0)
+            self.data_time = pair.t0 + probes.duration
+            self.data_s += probes.duration
+            self.pending_output = True
+            self._publish(result)
         except RigError as exc:
             self._reject("rejected", f"block {pair.sequence}: {exc}")
-            return
-        self.data_time = pair.t0 + probes.duration
-        self.data_s += probes.duration
-        self.pending_output = True
-        self._publish(result)
+        except Exception as exc:    # noqa: BLE001 -- one bad block must not stop the analyzer
+            # The tracker's state is suspect after an unexpected error: start a fresh one
+            # with the next block (its first settling time is flagged SETTLING).
+            self.tracker = self.layout = None
+            self.pending_output = False
+            self._reject("failed", f"block {pair.sequence}: tracker failed "
+                                   f"({type(exc).__name__}: {exc}); restarting it")
 
     def _new_tracker(self, layout: tuple) -> None:
         names, unit, period = layout
@@ -302,6 +313,14 @@ class Analyzer(Node):
         n = len(result)
         values = values.reshape(n, -1, 6)              # order-major tracks
         quality = result.quality.reshape(n, -1)
+        bad = ~np.isfinite(values).all(axis=2)
+        if bad.any():
+            # The tracker guarantees finite estimates; should one slip through, publish
+            # it as no estimate (0, LOW_SNR) rather than a number nobody can use.
+            values = np.where(bad[:, :, None], 0.0, values)
+            quality = np.where(bad, quality | OrderTrack.QUALITY_LOW_SNR, quality).astype(np.uint8)
+            self._problem("non-finite", f"{int(bad.sum())} non-finite estimates published "
+                                        "as 0 with QUALITY_LOW_SNR")
         lag = 0.0 if math.isinf(result.lag_s) else result.lag_s
         for i in range(n):
             sec, nsec = _stamp(float(result.times[i]))

@@ -220,3 +220,148 @@ def test_bad_parameters_are_named_and_the_node_exits_2(spawn, param, words):
     assert analyzer.popen.wait(timeout=60) == 2
     err = analyzer.stderr()
     assert words in err and "analyzer: error:" in err
+
+
+def standstill_then_run_up(idle_s: float, seed: int = 4):
+    """Probe x, y and shaft blocks: `idle_s` at 0 r/min (noise only, angles held), then
+    LP 0 -> 3000 r/min at 300 r/min/s and 3 s there, HP = 1.5 x LP; while turning,
+    1xLP 10 um at 30 deg and 1xHP 4 um at -60 deg, y lagging x by 90 deg."""
+    n_idle = int(round(idle_s * FS))
+    ramp_s, hold_s, rate = 10.0, 3.0, 300.0 / 60.0 * 2 * math.pi      # rad/s^2
+    t = np.arange(int(round((ramp_s + hold_s) * FS))) / FS
+    w = np.where(t < ramp_s, rate * t, rate * ramp_s)
+    psi = np.where(t < ramp_s, 0.5 * rate * t * t,
+                   0.5 * rate * ramp_s ** 2 + rate * ramp_s * (t - ramp_s))
+    lp = np.concatenate([np.full(n_idle, 1.3), 1.3 + psi])
+    hp = np.concatenate([np.full(n_idle, 0.4), 0.4 + 1.5 * psi])
+    w_lp = np.concatenate([np.zeros(n_idle), w])
+    truth = {"1xLP": 10.0 * np.exp(1j * math.radians(30)) * np.array([1, -1j]),
+             "1xHP": 4.0 * np.exp(-1j * math.radians(60)) * np.array([1, -1j])}
+    turning = (w_lp > 0)[:, None]
+    probes = np.where(turning, np.real(truth["1xLP"][None, :] * np.exp(1j * lp)[:, None]
+                                       + truth["1xHP"][None, :] * np.exp(1j * hp)[:, None]),
+                      0.0)
+    probes += 0.05 * np.random.default_rng(seed).standard_normal(probes.shape)
+    shaft = np.column_stack([lp, w_lp, hp, 1.5 * w_lp])
+    return probes, shaft, truth
+
+
+def test_a_long_standstill_neither_stops_the_node_nor_publishes_garbage(
+        spawn, spin_until, rclpy_node):
+    """25 s of sim time at 0 r/min, sent as fast as the node takes it, then a run-up.
+    Before the fix the estimates of the standing orders drifted (2e5 um after 25 s here;
+    1e114 um and a ZeroDivisionError that killed the node after ~18 s on the rig).  Now
+    they are 0 with QUALITY_LOW_SNR, the node keeps running, and after the run-up it
+    tracks to 1 %."""
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rig_interfaces.msg import SampleBlock
+
+    from rig_nodes.msgs import SampleBlockEncoder
+    from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS
+    low_snr = 2
+    tracks, diag = Tracks(rclpy_node), Diagnostics(rclpy_node)
+    analyzer = spawn.module(ANALYZER, "--ros-args", "--params-file",
+                            str(CONFIG_DIR / "analyzer.yaml"), "-p", "idle_flush_s:=1.0",
+                            "-p", "use_sim_time:=false", name="analyzer")
+    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    pubs = {t: rclpy_node.create_publisher(SampleBlock, t, qos)
+            for t in ("/rig/probes", "/rig/shaft_block")}
+    spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), timeout=60,
+               what="the analyzer's subscriptions", watch=[analyzer])
+    idle_s = 25.0
+    probes, shaft, truth = standstill_then_run_up(idle_s)
+    enc = {"/rig/probes": SampleBlockEncoder("test", ["P_x", "P_y"], ["um", "um"]),
+           "/rig/shaft_block": SampleBlockEncoder("test", SHAFT_CHANNELS, SHAFT_UNITS)}
+    data = {"/rig/probes": probes, "/rig/shaft_block": shaft}
+
+    def send(first: int, last: int) -> None:
+        for seq in range(first, last):
+            sl = slice(seq * BLOCK, (seq + 1) * BLOCK)
+            sec, nsec = divmod(round(seq * BLOCK / FS * 1e9), 10**9)
+            for topic, pub in pubs.items():
+                pub.publish(enc[topic].encode(sec, nsec, seq, 1 / FS, data[topic][sl]))
+
+    n_idle, n_all = int(idle_s * FS / BLOCK), len(shaft) // BLOCK
+    send(0, n_idle)
+    # the standstill has been processed up to the smoother's lag before the run-up comes
+    spin_until(lambda: tracks.last_time() > idle_s - 1.0, timeout=120,
+               what="order tracks through the standstill", watch=[analyzer])
+    assert analyzer.running()
+    send(n_idle, n_all)
+    end = n_all * BLOCK / FS
+    spin_until(lambda: tracks.last_time() > end - 0.1, timeout=120,
+               what="the order tracks of the run-up", watch=[analyzer])
+    assert analyzer.running()
+    times, _, orders = tracks.arrays()
+    assert np.allclose(np.diff(times), 0.1, atol=1e-6)          # none skipped
+    idle = times < idle_s
+    assert idle.sum() >= 10 * idle_s - 2
+    for order in ORDERS:
+        amp, q, _ = orders[order]
+        assert np.isfinite(amp).all() and np.abs(amp).max() < 20.0     # 2 x the largest truth
+        assert (np.abs(amp[idle]) == 0).all() and (q[idle] & low_snr).all()
+    for order in ("1xLP", "1xHP"):
+        amp, q, _ = orders[order]
+        ok = (times > idle_s)[:, None] & (q == 0)
+        err = np.abs(amp / truth[order][None, :] - 1)[ok]
+        print(f"{order} after the standstill: {ok.sum()} estimates, max error "
+              f"{100 * err.max():.3f} %")
+        assert ok.sum() >= 100 and err.max() < 0.01
+    spin_until(lambda: diag.statuses and "failed" in diag.values(diag.statuses[-1]),
+               timeout=10, what="analyzer diagnostics", watch=[analyzer])
+    values = diag.values(diag.statuses[-1])
+    assert values["failed"] == "0" and values["rejected"] == "0"
+
+
+def test_a_block_the_tracker_fails_on_is_logged_counted_and_the_node_goes_on(
+        rclpy_node, spin_until, monkeypatch):
+    """The node in this process, its tracker made to raise ZeroDivisionError on the block
+    at 1.0 s (what the Kalman step did at standstill before the fix): the node counts it
+    as 'failed', says so on /diagnostics, starts a fresh tracker with the next block and
+    publishes correct estimates from there on."""
+    from rig_nodes.analysis import StreamingOrderTracker
+    from rig_nodes.msgs import SampleBlockEncoder
+    from rig_nodes.nodes import analyzer as analyzer_node
+    from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS
+
+    class Flaky(StreamingOrderTracker):
+        def process(self, samples, angles, t0):
+            if abs(t0 - 1.0) < 1e-9:
+                raise ZeroDivisionError("float division by zero")
+            return super().process(samples, angles, t0)
+
+    monkeypatch.setattr(analyzer_node, "StreamingOrderTracker", Flaky)
+    tracks = Tracks(rclpy_node)
+    node = analyzer_node.Analyzer(context=rclpy_node.context)
+    try:
+        n_blocks = 40
+        probes, shaft, truth = synthetic_blocks(n_blocks)
+        enc = {"probes": SampleBlockEncoder("test", ["P_x", "P_y"], ["um", "um"]),
+               "shaft": SampleBlockEncoder("test", SHAFT_CHANNELS, SHAFT_UNITS)}
+        trackers = []
+        for seq in range(n_blocks):
+            sl = slice(seq * BLOCK, (seq + 1) * BLOCK)
+            sec, nsec = divmod(round(seq * BLOCK / FS * 1e9), 10**9)
+            for kind, data in (("shaft", shaft), ("probes", probes)):
+                node._on_block(kind, enc[kind].encode(sec, nsec, seq, 1 / FS, data[sl]))
+            trackers.append(node.tracker)
+        node._end_run()
+        assert node.counts["failed"] == 1 and node.counts["pairs"] == n_blocks
+        assert node.counts["rejected"] == 0 and node.counts["malformed"] == 0
+        assert trackers[9] is not None and trackers[10] is None          # dropped ...
+        assert trackers[11] is not None and trackers[11] is not trackers[9]   # ... renewed
+        text, _ = node.problems["failed"]
+        assert "block 10: tracker failed (ZeroDivisionError: float division by zero)" in text
+        published = node.counts["estimates published"]
+        spin_until(lambda: len(tracks.msgs) >= published, timeout=30,
+                   what="the estimates the node published")
+        times, _, orders = tracks.arrays()
+        after = times > 1.1
+        assert after.sum() >= 25
+        for order in ("1xLP", "1xHP"):
+            amp, q, _ = orders[order]
+            clean = after[:, None] & (q == 0)
+            assert clean.sum() >= 20
+            assert (np.abs(amp / truth[order][None, :] - 1)[clean]).max() < 0.01
+    finally:
+        node.destroy_node()

@@ -15,13 +15,15 @@ keyphasor gives the shaft angles.
 from __future__ import annotations
 
 import json
+import math
 import shutil
 import warnings
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
-from rotor_runs import sweep
+from rotor_runs import rotor, steady_state, steady_state_peaks, sweep
 
 from rig_nodes.ros_env import ensure_ros_environment
 
@@ -34,11 +36,18 @@ from rig_nodes.analysis.bag_analysis import analyze_bag  # noqa: E402
 from rig_nodes.analysis.bag_record import BagAnalysisWarning  # noqa: E402
 from rig_nodes.analysis.block_pairing import BlockPair, BlockPairer, Loss  # noqa: E402
 from rig_nodes.analysis.bode import separation_margin_pct  # noqa: E402
+from rig_nodes.analysis.decimation import OVERSAMPLING  # noqa: E402
 from rig_nodes.bag import BagDamageWarning, BagWriter  # noqa: E402
 from rig_nodes.cli import main as rig_main  # noqa: E402
 from rig_nodes.errors import RigError  # noqa: E402
+from rig_nodes.model import RAD_S_PER_RPM  # noqa: E402
 from rig_nodes.msgs import SampleBlockData, SampleBlockEncoder  # noqa: E402
+from rig_nodes.paths import CONFIG_DIR  # noqa: E402
+from rig_nodes.schedule import load_schedule  # noqa: E402
 from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS  # noqa: E402
+from rig_nodes.sim.config import PARAMS as SIM_PARAMS  # noqa: E402
+from rig_nodes.validation import load_yaml  # noqa: E402
+from rig_nodes.viz.sim_bag import write_simulated_bag  # noqa: E402
 
 BLOCK = 500
 ORDERS = ("1xLP", "1xHP", "2xLP", "2xHP")
@@ -329,3 +338,203 @@ def test_rig_analyze_prints_a_table_or_json_and_names_bad_input(full, tmp_path, 
     assert len(err) == 1 and "no /rig/probes topic" in err[0]
     assert rig_main(["analyze", str(bag), "--bandwidth", "-1"]) == 2
     assert "--bandwidth" in capsys.readouterr().err
+
+
+# -- short, steady, coast-down and damaged runs, default options ----------------------------
+# Bags of the simulator as the rig runs it (config/simulator.yaml: from rest, drive limits
+# 500 / 750 r/min/s, 0.05 um noise; 5 kHz to keep the tests quick), written by
+# rig_nodes.viz.sim_bag.  Before the fix every one of them failed with "bandwidth_hz =
+# 4.96: must be < 3.03 Hz": the automatic bandwidth (the spin-up's sqrt(25 Hz/s) = 5 Hz)
+# did not fit the estimation rate of their low top speed.
+SPIN_UP_SWEEP_HZ_PER_S = 2 * 750.0 / 60.0      # 2xHP at the HP drive's 750 r/min/s
+
+
+def simulated_bag(path: Path, seconds: float, *, schedule: str | None = None,
+                  hold_rpm: tuple[float, float] | None = None) -> Path:
+    params = load_yaml(CONFIG_DIR / "simulator.yaml")["/**"]["ros__parameters"]
+    params = {k: v for k, v in params.items() if k in SIM_PARAMS}
+    params.update(sample_rate_hz=5000.0, block_size=500)
+    if schedule is not None:
+        setpoint = load_schedule(schedule).setpoint
+    else:
+        held = tuple(r * RAD_S_PER_RPM for r in hold_rpm)
+        setpoint = lambda t: held                                   # noqa: E731
+    system, unb = rotor()
+    write_simulated_bag(path, system, list(unb), seconds, sim_params=params, setpoint=setpoint)
+    return path
+
+
+def cut_bag(bag: Path, dest: Path, fraction: float) -> Path:
+    """The bag as a kill -9 of the recorder leaves it: no metadata, the MCAP cut short."""
+    shutil.copytree(bag, dest)
+    (dest / "metadata.yaml").unlink()
+    mcap = next(dest.glob("*.mcap"))
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[:int(fraction * len(data))])
+    return dest
+
+
+def quietly(fn, *args, **kwargs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return fn(*args, **kwargs)
+
+
+def settled_1x_against_the_model(res, min_um: float):
+    """Per 1x order: (mean relative amplitude error, mean phase error deg, how many, worst
+    single-estimate error in its own sigmas) of the unflagged estimates against the model's
+    steady-state response at the tracked speeds, where the model gives >= min_um."""
+    lp, hp = res.shaft_speed_rad_s["lp"], res.shaft_speed_rad_s["hp"]
+    out = {}
+    for order in ("1xLP", "1xHP"):
+        k = res.order_index(order)
+        want = steady_state(order, lp, hp)
+        ok = (res.quality[:, k, :] == 0) & (np.abs(want) >= min_um)
+        est = res.amplitude[:, k, :]
+        rel = np.abs(est[ok]) / np.abs(want[ok]) - 1.0
+        dphi = np.degrees(np.angle(est[ok] / want[ok]))
+        worst = np.abs(est - want)[ok] / (np.sqrt(2.0) * res.amplitude_sigma[:, k, :][ok]
+                                          + 0.01 * np.abs(want[ok]))
+        out[order] = (float(np.mean(rel)) if ok.any() else np.nan,
+                      float(np.mean(dphi)) if ok.any() else np.nan, int(ok.sum()),
+                      float(worst.max()) if ok.any() else np.nan)
+    return out
+
+
+@pytest.mark.parametrize("seconds, cut", [(1.0, None), (5.0, None), (10.0, None), (5.0, 0.5)])
+def test_short_runs_from_rest_are_analysed(tmp_path, seconds, cut):
+    """``rig run --duration 5`` (and 1 s, 10 s, and a 5 s bag cut at 50 %): the default
+    run-up schedule from rest.  The bandwidth is the sqrt rule's for the fast lines of the
+    spin-up (4.1-5 Hz), the passband widened until it fits the estimation rate; nothing
+    in the first seconds (LP <= 1100 r/min) is a critical speed."""
+    bag = simulated_bag(tmp_path / "run", seconds, schedule="runup")
+    if cut:
+        bag = cut_bag(bag, tmp_path / "cut", cut)
+    analysis = quietly(analyze_bag, bag, plots=False)
+    res = analysis.result
+    # the sqrt rule on the 99th percentile of the lines' sweep rates: set by the spin-up's
+    # 2xLP (500 r/min/s: 16.7 Hz/s) or 2xHP (750 r/min/s: 25 Hz/s), whichever fills 1 %
+    assert math.sqrt(2 * 500 / 60) * 0.98 < res.bandwidth_hz \
+        < math.sqrt(SPIN_UP_SWEEP_HZ_PER_S) * 1.02
+    assert res.bandwidth_hz < 0.02 * res.fs_estimation_hz
+    assert res.meta["passband_hz"] * OVERSAMPLING <= res.fs_estimation_hz
+    assert analysis.critical_speeds == []
+    # the amplitude peaks of the spin-up and of its noise are reported as rejected, and why
+    assert analysis.rejected_peaks and any("not taken as critical speeds" in w
+                                           for w in analysis.warnings)
+    assert all(c.reasons for c in analysis.rejected_peaks)
+    for order, (_, _, n, worst) in settled_1x_against_the_model(res, 0.0).items():
+        # where an estimate is unflagged it agrees with the model (1 % plus 1 sigma)
+        assert n == 0 or worst <= 4.0, (order, n, worst)
+    if seconds == 10.0:
+        assert sum(v[2] for v in settled_1x_against_the_model(res, 0.0).values()) > 0
+
+
+def test_a_dwell_at_constant_speed_gives_the_steady_state_response(tmp_path):
+    """From rest to LP 1350 / HP 2025 r/min (2.7 s at the drive's limits) and 7.3 s there:
+    the 1x amplitudes of the dwell are the model's steady-state unbalance response.  (The
+    orders are 22.5, 33.75, 45 and 67.5 Hz: more than 2B = 10 Hz apart.)"""
+    bag = simulated_bag(tmp_path / "dwell", 10.0, hold_rpm=(1350.0, 2025.0))
+    analysis = quietly(analyze_bag, bag, plots=False)
+    res = analysis.result
+    assert analysis.critical_speeds == []
+    dwell = res.times > 4.0                           # the drive and the rotor have settled
+    assert np.allclose(res.speed_rpm[dwell][:, :2], [1350.0, 2025.0], rtol=1e-3)
+    checks = settled_1x_against_the_model(replace(res, quality=np.where(
+        dwell[:, None, None], res.quality, np.uint8(Quality.SETTLING))), 0.5)
+    for order, (rel, dphi, n, worst) in checks.items():
+        print(f"dwell {order}: {n} estimates, mean amplitude error {100 * rel:.3f} %, "
+              f"phase {dphi:.3f} deg, worst {worst:.2f} x (sigma + 1 %)")
+        assert n > 1000 and abs(rel) < 0.01 and abs(dphi) < 1.0 and worst <= 4.0
+
+
+def test_one_second_at_constant_speed_is_enough(tmp_path):
+    """1 s at LP 3000 / HP 4500 r/min from the steady state: the automatic bandwidth is
+    4 / 1 s, so the middle half of the record is settled and equals the model."""
+    run = sweep(3000.0, 3000.0)
+    assert run.times[-1] == pytest.approx(1.0, abs=1e-3)
+    analysis = quietly(analyze_bag, write_run_bag(tmp_path / "one_s", run, schedule=None),
+                       plots=False)
+    res = analysis.result
+    assert res.bandwidth_hz == pytest.approx(4.0, rel=1e-3)
+    assert analysis.critical_speeds == []
+    for order, (rel, dphi, n, worst) in settled_1x_against_the_model(res, 2.5).items():
+        print(f"1 s {order}: {n} estimates, mean amplitude error {100 * rel:.3f} %, "
+              f"phase {dphi:.3f} deg")
+        assert n > 100 and abs(rel) < 0.01 and abs(dphi) < 1.0 and worst <= 4.0
+
+
+def test_a_coast_down_alone_gives_its_critical_speeds(tmp_path):
+    """LP 5100 -> 2000 r/min at 100 r/min/s: both Table 1 criticals on 1xLP at every probe,
+    each below the model's steady-state peak at that probe by the sweep delay (0-1 %)."""
+    top = 5100.0
+    run = sweep(top, 2000.0, 100.0)
+    analysis = quietly(analyze_bag, write_run_bag(tmp_path / "coast", run, schedule=None),
+                       plots=False)
+    res, _ = direct_analysis(run)
+    assert np.array_equal(analysis.result.amplitude, res.amplitude)
+    lp = [c for c in analysis.critical_speeds if c.order == "1xLP"]
+    assert {c.direction for c in analysis.critical_speeds} == {"coast-down"}
+    for probe in ("D1_x", "D2_x"):
+        model = steady_state_peaks("1xLP", run.probe_names.index(probe), 3000.0, top)
+        got = sorted(c.rpm for c in lp if c.probe == probe)
+        assert len(got) == len(model) == 2
+        for g, m in zip(got, model):
+            print(f"coast-down {probe}: {g:.1f} r/min, model peak {m:.1f} "
+                  f"({100 * (g / m - 1):+.2f} %)")
+            assert -0.01 < g / m - 1 < 0.0
+
+
+def test_a_run_cut_at_half_reports_only_real_critical_speeds(run, full, tmp_path):
+    """The 32 s run-up (LP 2000 -> 5100 r/min) cut at 50 % ends at ~3550 r/min LP, inside
+    the half-power band of the 3528 r/min critical: that peak is not reported (the data
+    end inside it); the two 1xHP criticals before it are, as in the whole run."""
+    bag, _, complete = full
+    analysis = quietly(analyze_bag, cut_bag(bag, tmp_path / "cut", 0.5), plots=False)
+    end_rpm = analysis.result.speed_rpm[-1, analysis.result.order_index("1xLP")]
+    assert 3528.0 < end_rpm < 3620.0
+    assert {c.order for c in analysis.critical_speeds} == {"1xHP"}
+    assert len(analysis.critical_speeds) == len([c for c in complete.critical_speeds
+                                                 if c.order == "1xHP" and c.time_s < 12.0])
+    for c in analysis.critical_speeds:
+        same = [r.rpm for r in complete.critical_speeds if (r.order, r.probe) == (c.order,
+                                                                                 c.probe)]
+        assert min(abs(c.rpm / r - 1.0) for r in same) < 1e-3
+    cut_lp = [c for c in analysis.rejected_peaks if c.order == "1xLP" and c.rpm > 3400.0]
+    assert all("data edge" in c.reasons for c in cut_lp)
+
+
+def test_a_killed_recording_of_the_default_run_up_has_no_spurious_critical_speeds(tmp_path):
+    """The default run-up from rest (60 s), the recorder killed half-way (LP ~3100 r/min).
+    Before the fix the start reported 1xLP/1xHP 'critical speeds' near 300 / 450 r/min
+    with AFs of 100-3000: noise peaks and the drive settling onto the 300 r/min hold.
+    Now those are rejected with their reasons and only the two 1xHP criticals the run
+    crossed (HP 3510 and 4290 r/min on the model's Campbell diagram) are reported."""
+    bag = cut_bag(simulated_bag(tmp_path / "run", 60.0, schedule="runup"), tmp_path / "cut",
+                  0.5)
+    analysis = quietly(analyze_bag, bag, plots=False)
+    assert 25.0 < analysis.record.duration_s < 35.0
+    got = analysis.critical_speeds
+    assert got and {c.order for c in got} == {"1xHP"}
+    assert all(3450 < c.rpm < 3650 or 4250 < c.rpm < 4400 for c in got)
+    assert all(c.amplification_factor < 50 and c.flags == 0 for c in got)
+    low = [c for c in analysis.rejected_peaks if c.rpm < 1000.0]
+    assert low and all(c.reasons for c in low)
+    absurd = [c for c in low if c.amplification_factor > 100]
+    assert absurd and all({"absurd AF"} <= set(c.reasons) for c in absurd)
+    data = analysis.to_dict()
+    assert data["rejected_peaks"] and set(data["rejection_reasons"]) >= {"noise", "not swept"}
+
+
+def test_a_given_bandwidth_is_used_or_refused_with_its_range(tmp_path, capsys):
+    bag = simulated_bag(tmp_path / "short", 3.0, schedule="runup")
+    # the value of the issue: 4.08 Hz on a run at 300 r/min now fits (the passband widens)
+    assert quietly(analyze_bag, bag, plots=False, bandwidth_hz=4.08).result.bandwidth_hz \
+        == 4.08
+    with pytest.raises(RigError) as err:
+        quietly(analyze_bag, bag, plots=False, bandwidth_hz=500.0)
+    assert str(err.value).startswith("bandwidth_hz = 500.0: must be > 0 and < 100 Hz")
+    assert rig_main(["analyze", str(bag), "--bandwidth", "500", "--no-plots",
+                     "-o", str(tmp_path / "out")]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and "bandwidth_hz = 500.0: must be > 0 and < 100 Hz" in lines[0]

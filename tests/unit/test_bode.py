@@ -20,11 +20,12 @@ ZETA = 0.05
 
 
 def sdof_run(zeta=ZETA, f0=10.0, f1=90.0, duration=20.0, seed=0, noise=0.1,
-             response=None):
+             response=None, cut_s=None):
     """Probes x, y on a single-DOF rotor swept f0 -> f1 (Hz) at a constant rate:
     4 Hz/s, slow against the squared half-power width (2 zeta f_n)^2 = 25 Hz^2,
-    so the steady-state response along the sweep is physical."""
-    t = np.arange(int(duration * FS)) / FS
+    so the steady-state response along the sweep is physical.  `cut_s`: the record
+    ends there (the sweep as planned, the recording stopped)."""
+    t = np.arange(int((duration if cut_s is None else cut_s) * FS)) / FS
     lp, w = sy.ramp_angle(t, f0, f1, duration), sy.ramp_speed(t, f0, f1, duration)
     a = response(w) if response else sy.sdof_unbalance_response(w, 2 * math.pi * F_N, zeta,
                                                                10.0, 0.5)
@@ -64,7 +65,7 @@ def test_critical_speed_and_af_of_a_single_dof_resonance(direction):
         # increasing on the way up, decreasing on the way down
         assert abs(cs.phase_change_deg) == pytest.approx(90.0, abs=5.0)
         assert math.copysign(1, cs.phase_change_deg) == (1 if direction == "run-up" else -1)
-        assert cs.is_resonance and cs.flags == 0
+        assert cs.is_resonance and cs.flags == 0 and cs.reasons == ()
         # below the 4000 r/min minimum speed: SM = (4000 - Nc) / 4000, required
         # min(16, 17 (1 - 1/(AF - 1.5))) %
         assert cs.separation_margin_pct == pytest.approx(100 * (4000 - cs.rpm) / 4000)
@@ -94,7 +95,49 @@ def test_peak_without_phase_change_is_not_a_critical_speed():
     assert len(rejected) == 2
     for cs in rejected:
         assert not cs.is_resonance and abs(cs.phase_change_deg) < 2.0
+        assert cs.reasons == ("no phase turn",)
         assert cs.rpm == pytest.approx(3000.0, rel=0.005)
+
+
+def hold_approach_run(seed=0):
+    """A ramp 10 -> 50 Hz at 4 Hz/s, then the drive settling exponentially (0.2 s) onto a
+    51 Hz hold, and at 12 s, at the hold, a transient: the 1x amplitude swells 2 -> 12 um
+    and back while its phase turns by 180 deg (a rub, a start transient decaying).  The
+    speed still creeps up (monotonic), so the peak has half-power points 0.0003 r/min
+    apart: before the fix it was reported as a critical speed with an AF of 10^7."""
+    t = np.arange(int(16.0 * FS)) / FS
+    f = np.where(t < 10.0, 10.0 + 4.0 * t, 51.0 - np.exp(-(t - 10.0) / 0.2))
+    lp = 2 * math.pi * np.cumsum(f) / FS
+    bump = np.exp(-((t - 12.0) / 0.5) ** 2)
+    a = (2.0 + 10.0 * bump) * np.exp(1j * (0.3 + 0.5 * math.pi * np.tanh((t - 12.0) / 0.3)))
+    rng = np.random.default_rng(seed)
+    sig = np.column_stack([sy.harmonic(lp, 1, a), sy.harmonic(lp, 1, a * np.exp(-0.5j * math.pi))])
+    sig += 0.1 * rng.standard_normal(sig.shape)
+    return track_orders(sig, {"lp": lp}, FS, ["1xLP"], channel_names=["P1_x", "P1_y"])
+
+
+@pytest.mark.parametrize("case", ["hold approach", "end of data", "noise"])
+def test_a_peak_the_sweep_did_not_make_is_not_a_critical_speed(case):
+    if case == "hold approach":
+        res, want = hold_approach_run(), {"not swept", "absurd AF"}
+    elif case == "end of data":
+        # the sdof sweep (4 Hz/s) stopped 0.25 s after the upper half-power point (52.6 Hz
+        # at 10.65 s): the band reaches into the last settling time 1/B = 0.5 s
+        res, want = sdof_run(cut_s=10.9), {"data edge"}
+    else:
+        # 0.02 um of 1x in 0.1 um probe noise (estimate sigma ~0.004 um): noise peaks
+        res, want = sdof_run(response=lambda w: 0.02 * np.exp(0.3j) * np.ones_like(w)), \
+            {"noise"}
+    assert find_critical_speeds(res) == []
+    rejected = find_critical_speeds(res, include_rejected=True)
+    assert rejected
+    for cs in rejected:
+        assert not cs.is_resonance and want <= set(cs.reasons), cs
+        assert cs.separation_margin_pct is None and cs.margin_ok is None
+    if case == "hold approach":
+        (cs,) = [c for c in rejected if c.probe == "P1_x"]
+        assert cs.amplification_factor > 1e4 and cs.rpm == pytest.approx(51 * 60, abs=0.1)
+        assert abs(cs.phase_change_deg) > 45.0       # it would have passed the phase test
 
 
 @pytest.mark.parametrize("af, below, above", [

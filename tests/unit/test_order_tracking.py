@@ -183,10 +183,16 @@ def test_automatic_bandwidth_follows_the_sweep_rate_rule():
     res = track_orders(sig, ang, FS, ORDERS)
     # fastest line: 2xLP, 2 x (90 - 10) Hz / 8 s = 20 Hz/s -> B = sqrt(20)
     assert res.bandwidth_hz == pytest.approx(math.sqrt(20.0), rel=0.01)
-    t = np.arange(int(4 * FS)) / FS
-    steady = {"lp": 2 * math.pi * 40 * t, "hp": 2 * math.pi * 65 * t}
-    res = track_orders(sy.harmonic(steady["lp"], 1, 1.0), steady, FS, ORDERS)
-    assert res.bandwidth_hz == pytest.approx(0.5)
+    # constant speed: the 0.5 Hz floor on a long record, 4 / length on a short one (so
+    # that half of it lies more than one settling time 1/B from its ends)
+    for seconds, want in ((10.0, 0.5), (4.0, 1.0), (1.0, 4.0)):
+        t = np.arange(int(seconds * FS)) / FS
+        steady = {"lp": 2 * math.pi * 40 * t, "hp": 2 * math.pi * 65 * t}
+        res = track_orders(sy.harmonic(steady["lp"], 1, 1.0), steady, FS, ORDERS)
+        assert res.bandwidth_hz == pytest.approx(want)
+        settled = (res.quality[:, 0, 0] & Quality.SETTLING) == 0
+        assert settled.mean() == pytest.approx(max(0.0, 1.0 - 2.0 / (want * seconds)),
+                                               abs=0.05)
 
 
 # -- independent methods -----------------------------------------------------------------------
