@@ -33,7 +33,10 @@ def run(args):
     import sys
 
     from rig_nodes import validation as v
+    from rig_nodes.cli.view import require_display
     from rig_nodes.run.orchestrate import RunInterrupted, RunOptions, run_rig
+    if args.viewer:
+        require_display("--viewer")
     opts = RunOptions(
         schedule=args.schedule, rotor_config=args.config, model=args.model,
         duration_s=v.non_negative("--duration", args.duration, "s"), realtime=args.realtime,

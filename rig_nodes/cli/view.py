@@ -50,6 +50,8 @@ def run(args) -> int:
     if args.orders:
         values["orders"] = args.orders
     options = parse_view_options(values)
+    if args.spawn:
+        require_display("--spawn")        # before the conversion, not after it
     system = None
     if not args.no_model:
         from rig_nodes.cli._common import load_system
@@ -69,4 +71,16 @@ def run(args) -> int:
     if args.spawn:
         subprocess.Popen([*rerun_cli(), str(summary.output)], stdin=subprocess.DEVNULL,
                          start_new_session=True)
+        print(f"rerun viewer started on {summary.output}")
     return code
+
+
+def require_display(option: str) -> None:
+    """A viewer needs a display: say so instead of a viewer that dies unseen."""
+    import os
+
+    from rig_nodes.errors import RigError
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise RigError(f"{option}: no display to open the rerun viewer on (DISPLAY and "
+                       "WAYLAND_DISPLAY are unset); leave out --spawn and open the .rrd with "
+                       "`rerun FILE.rrd` where there is a display")

@@ -23,6 +23,7 @@ its own end).
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Iterable, Mapping
 
 from rclpy.clock import Clock, ClockType
@@ -42,6 +43,8 @@ READY_LISTEN_QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
                               durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: How often a node re-checks its matches until it is ready, s (wall time).
 CHECK_PERIOD_S = 0.05
+#: How often a node that is not ready yet logs what it waits for, s.
+REPORT_PERIOD_S = 10.0
 
 
 def peer_fqn(name: str) -> str:
@@ -90,13 +93,21 @@ class Readiness:
         self.node.get_logger().info(f"wired up: {wired}")
 
     def announce_when_matched(self) -> None:
-        """A timer announces as soon as `missing()` is empty (nodes that only wait)."""
+        """A timer announces as soon as `missing()` is empty (nodes that only wait);
+        while it waits, the log says for what every REPORT_PERIOD_S."""
         timer = None
+        started = time.monotonic()
+        reported = [started]
 
         def check() -> None:
-            if not self.missing():
+            missing = self.missing()
+            if not missing:
                 self.announce()
                 timer.cancel()
+            elif time.monotonic() - reported[0] >= REPORT_PERIOD_S:
+                reported[0] = time.monotonic()
+                self.node.get_logger().warning(
+                    f"not wired up after {reported[0] - started:.0f} s: " + "; ".join(missing))
         # Wall time: on sim time a node timer would wait for /clock, which starts only
         # once everyone is ready.
         timer = self.node.create_timer(CHECK_PERIOD_S, check,

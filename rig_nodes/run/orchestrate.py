@@ -227,9 +227,9 @@ def run_rig(opts: RunOptions, stream=sys.stdout) -> RunResult:
             run.sim_wall, run.sim_time = _run_launch(description, domain, log, stream,
                                                      sim_seconds, interrupts)
         if interrupts.count:
-            if not _has_data(bag):
-                raise RunInterrupted("Ctrl-C during start-up: the rig was stopped before "
-                                     "anything was recorded")
+            if run.sim_wall == 0.0:
+                raise RunInterrupted("Ctrl-C during start-up: the rig was stopped before sim "
+                                     "time started, so there is nothing to analyse")
             run.partial = f"stopped by Ctrl-C at {run.sim_time:.1f} s of sim time"
             _say(f"  {run.partial}; the bag is closed: {bag}. Analysing what was recorded "
                  "(Ctrl-C again to skip)", stream)
@@ -258,11 +258,6 @@ class _Run:
     @property
     def rrd(self) -> Path:
         return self.report_dir / f"{self.name}.rrd"
-
-
-def _has_data(bag: Path) -> bool:
-    return bag.is_dir() and any(p.suffix == ".mcap" and p.stat().st_size > 0
-                                for p in bag.iterdir())
 
 
 def _report(run: _Run) -> RunResult:
@@ -387,7 +382,7 @@ def _run_launch(description, domain: int, log, stream, sim_seconds: float,
             t_up = time.monotonic()
             launch.wait_until_up(UP_TIMEOUT_S)
             if interrupts.count:
-                return 0.0, progress.sim_time
+                return 0.0, progress.sim_time       # wall 0: sim time never started
             _say(f"  rig ready in {time.monotonic() - t_up:.1f} s", stream)
             start, last = time.monotonic(), 0.0
             sim = launch.process("simulator")
