@@ -19,6 +19,8 @@ NAMESPACE = "/rig"
 SIMULATOR, SPEED_COMMAND, ANALYZER, RECORDER, RERUN_BRIDGE = (
     "simulator", "speed_command", "analyzer", "recorder", "rerun_bridge")
 RIG_NODES = (SIMULATOR, SPEED_COMMAND, ANALYZER, RECORDER, RERUN_BRIDGE)
+#: Nodes that only take data: stopped after the others, so they keep their last words.
+SINK_NODES = (RECORDER, RERUN_BRIDGE)
 
 #: Each rig node announces its fully qualified name here once it is wired up
 #: (std_msgs/String, reliable, transient local: late joiners get it too).

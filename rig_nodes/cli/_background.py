@@ -22,6 +22,8 @@ from rig_nodes.launch.manager import READY_LINE
 POLL_S = 0.05
 #: After a timeout the half-started launch is stopped; it gets this long per signal, s.
 STOP_GRACE_S = 15.0
+#: Beyond --up-timeout, how long a launcher that neither gets ready nor ends is given, s.
+SAFEGUARD_S = 60.0
 
 
 def start_and_wait_ready(launch_argv: list[str], env: Mapping[str, str], timeout: float,
@@ -37,7 +39,9 @@ def start_and_wait_ready(launch_argv: list[str], env: Mapping[str, str], timeout
         child = subprocess.Popen([sys.executable, "-c", code, *launch_argv], env=dict(env),
                                  stdin=subprocess.DEVNULL, stdout=out, stderr=out,
                                  start_new_session=True)
-    deadline = time.monotonic() + timeout
+    # The launcher applies --up-timeout itself and exits saying what did not come up;
+    # this deadline only guards against a launcher that hangs.
+    deadline = time.monotonic() + timeout + SAFEGUARD_S
     while True:
         text = screen.read_text(errors="replace")
         if f"[launch] {READY_LINE}" in text:
@@ -49,8 +53,9 @@ def start_and_wait_ready(launch_argv: list[str], env: Mapping[str, str], timeout
                            f"ready: {_last_error(text)} (output in {screen})")
         if time.monotonic() > deadline:
             _stop(child)
-            raise RigError(f"the launch was not ready within {timeout:g} s (--up-timeout): "
-                           f"{_last_error(text)}; stopped it (output in {screen})")
+            raise RigError(f"the launch was not ready within {timeout:g} s (--up-timeout) "
+                           f"and did not end by itself: {_last_error(text)}; stopped it "
+                           f"(output in {screen})")
         time.sleep(POLL_S)
 
 

@@ -16,7 +16,8 @@ Policy (what ros2 launch does, plus failure handling):
   launcher did not send) makes the launcher stop all the others and the
   launch fails; one that exits 0 just ends, unless it has
   ``on_exit: shutdown``, which stops the others cleanly;
-* stopping sends SIGINT to every process group at once, SIGTERM to those
+* stopping sends SIGINT to every process group at once (the rig's sinks,
+  `contract.SINK_NODES`, only once the others have ended), SIGTERM to those
   still alive ``sigterm_timeout`` s later, SIGKILL ``sigkill_timeout`` s after
   that (per process: launch-file attribute, else the launcher's default);
   needing SIGKILL counts as a failure.
@@ -36,7 +37,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import TextIO
 
-from rig_nodes.contract import NAMESPACE, RIG_NODES
+from rig_nodes.contract import NAMESPACE, RIG_NODES, SINK_NODES
 from rig_nodes.errors import ConfigError, RigError
 from rig_nodes.launch.description import LaunchDescription, ProcessSpec
 from rig_nodes.launch.output import LaunchOutput
@@ -58,6 +59,7 @@ OUTPUT_DRAIN_S = 2.0
 READY_LINE = "rig ready"
 #: Nodes that announce when they are wired up; any other node is ready when in the graph.
 _RIG_FQNS = frozenset(f"{NAMESPACE}/{name}" for name in RIG_NODES)
+_SINK_FQNS = frozenset(f"{NAMESPACE}/{name}" for name in SINK_NODES)
 
 
 class LaunchError(RigError):
@@ -278,10 +280,18 @@ class Launch:
         if alive and self.output is not None:
             why = f" ({self._stop_reason})" if self._stop_reason else ""
             self.output.note(f"stopping {', '.join(p.label for p in alive)}{why}")
+        # The rig's sinks (recorder, bridge) are asked last, once the rest has ended, so
+        # that what the others publish while stopping (the analyzer's last estimates,
+        # final diagnostics) is still recorded. Without such nodes all stop at once.
+        sinks = [p for p in alive if p.spec.node is not None and
+                 p.spec.node.fqn in _SINK_FQNS]
         while alive:
             now = time.monotonic()
             hurry, self._hurry = self._hurry > 0, 0
+            producing = any(p.alive() for p in alive if p not in sinks)
             for proc in alive:
+                if proc in sinks and producing and not hurry and not proc.signals_sent:
+                    continue
                 proc.escalate(now, hurry)
             self._supervise()
             stuck = [p for p in alive if p.given_up(now)]

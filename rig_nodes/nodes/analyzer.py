@@ -49,6 +49,7 @@ ensure_ros_environment()
 
 import numpy as np  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
+from rclpy.duration import Duration  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from rig_interfaces.msg import OrderTrack, OrderTrackArray, SampleBlock  # noqa: E402
@@ -67,6 +68,7 @@ NODE_NAME = "analyzer"
 DEFAULT_NAMESPACE = "rig"
 TOPICS = {"probes": "probes", "shaft": "shaft_block"}
 DRAIN_LIMIT = 256          # messages taken per callback before timers and the loop run
+FINAL_ACK_S = 2.0          # at a stop: how long the last estimates may take to be acknowledged
 WARN_HOLD_S = 10.0         # diagnostics stay WARN this long (wall) after a loss or reject
 # name: (default, meaning); validated in `parse_params`
 PARAMS = {
@@ -179,11 +181,12 @@ class Analyzer(Node):
         self.subs[kind] = self.create_subscription(SampleBlock, topic, on_message, qos,
                                                    raw=True)
 
-    def _drain(self) -> None:
+    def _drain(self, limit: int = DRAIN_LIMIT) -> bool:
         """Take what queued up since the wake-up, from both topics in turn: the executor
         costs more per wake-up than a block, and taking one topic's backlog first would
-        leave the other's partners waiting (a burst could overflow the pairer)."""
-        for _ in range(DRAIN_LIMIT):
+        leave the other's partners waiting (a burst could overflow the pairer). False
+        when the queues are empty."""
+        for _ in range(limit):
             took = False
             for kind, sub in self.subs.items():
                 with sub.handle:
@@ -192,7 +195,8 @@ class Analyzer(Node):
                     took = True
                     self._on_block(kind, taken[0])
             if not took:
-                return
+                return False
+        return True
 
     def _on_block(self, kind: str, raw: bytes) -> None:
         topic = TOPICS[kind]
@@ -378,8 +382,14 @@ def _stamp(t: float) -> tuple[int, int]:
 def main(argv: list[str] | None = None) -> int:
     """Run until SIGINT/SIGTERM; 0 = stopped, 2 = bad parameters."""
     def finish(node, why):
+        # Blocks already delivered are part of the run: track them, publish what the
+        # lag holds back, and let the recorder (stopped after this node) take it all.
+        for _ in range(10):               # bounded: a producer still running must not hold us
+            if not node._drain(limit=node.p.queue_depth):
+                break
         node._end_run()
         node.diagnostics()
+        node.tracks_pub.wait_for_all_acked(Duration(seconds=FINAL_ACK_S))
         node.get_logger().info(f"stopped by {why}: {node.counts['pairs']} blocks, "
                                f"{node.counts['estimates published']} estimates published")
         return 0

@@ -169,3 +169,41 @@ def test_a_batch_launch_ends_by_itself(spawn, tmp_path):
         counts = {c.topic: c.msgcount for c in reader.connections}
     # The run-up is 60 s plus the simulator's 1 s tail: 610 blocks of 0.1 s, all recorded.
     assert counts["/rig/probes"] == 610 and counts["/clock"] == 610, counts
+
+
+def test_launch_wait_ready_returns_when_ready_and_the_rig_answers(tmp_path, ros_env):
+    import subprocess
+    done = subprocess.run([RIG, "launch", "--wait-ready", "--log-dir", str(tmp_path / "log"),
+                           "record:=false", "viz:=false"], env=ros_env, capture_output=True,
+                          text=True, timeout=SAFEGUARD_S, stdin=subprocess.DEVNULL)
+    assert done.returncode == 0, done.stderr
+    pid = int(re.search(r"launcher pid (\d+)", done.stdout).group(1))
+    try:
+        # Ready means wired up: a command from another shell lands at once.
+        speed = subprocess.run([RIG, "speed", "--lp", "1000"], env=ros_env,
+                               capture_output=True, text=True, timeout=SAFEGUARD_S)
+        assert speed.returncode == 0 and "accepted" in speed.stdout, speed.stderr
+    finally:
+        os.kill(pid, signal.SIGINT)
+        deadline = time.monotonic() + SAFEGUARD_S
+        while alive(pid) and time.monotonic() < deadline:
+            time.sleep(0.05)
+    screen = (tmp_path / "log" / "screen.log").read_text()
+    assert not alive(pid)
+    assert_no_node_left(node_pids(screen))
+    assert "[launch] all 3 processes ended cleanly" in screen
+
+
+def test_launch_wait_ready_names_what_did_not_come_up(tmp_path, ros_env):
+    import subprocess
+    # 0.5 s is less than any node takes to start: the launch cannot be ready in time.
+    done = subprocess.run([RIG, "launch", "--wait-ready", "--up-timeout", "0.5", "--log-dir",
+                           str(tmp_path / "log"), "record:=false", "viz:=false"],
+                          env=ros_env, capture_output=True, text=True, timeout=SAFEGUARD_S,
+                          stdin=subprocess.DEVNULL)
+    assert done.returncode == 2, done.stderr
+    assert "Traceback" not in done.stderr
+    assert "not in the ROS graph after 0.5 s: simulator (/rig/simulator)" in done.stderr \
+        or "not wired up" in done.stderr, done.stderr
+    screen = (tmp_path / "log" / "screen.log").read_text()
+    assert_no_node_left(node_pids(screen))
