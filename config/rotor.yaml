@@ -21,6 +21,14 @@
 #  - supports: squirrel-cage elastic supports of scaled rigs are 1e5..1e7 N/m
 #    (B2, B3, B5, B4 here), a hard-mounted ball-bearing pedestal ~1e8 N/m (B1);
 #    support damping 200 N·s/m (squeeze-film-free cages: modal damping ≈ 2.7 %).
+# Allowed ranges (the loader refuses anything outside, naming key, value, unit and
+# range; rig_nodes/model/config.py says why each is plausible for a laboratory or
+# aero-engine rotor): x 0..10 m; mass 1e-3..1e4 kg; inertias 1e-7..1e5 kg*m^2 with
+# Jp <= 2 Jd and sqrt(J/m) 1 mm..3 m; ky, kz 1e3..1e10 N/m; k_theta 1..1e9 N*m/rad;
+# damping 0..1e6 N*s/m; EI 1..1e10 N*m^2; speed_ratio 0.1..10; unbalance 0..10 kg*m
+# and U/m <= 10 mm; phase -360..360 deg; probe offset -2..2 m. The built model must
+# also be a rotor: first natural frequency 1 Hz..10 kHz, highest/lowest <= 1e7
+# (rig_nodes/model/plausibility.py). FE section: fe_config.py.
 # Calibration (`rig calibrate`): B3 and B4 were tuned so that the first two
 # forward-whirl crossings of the 1×LP line, HP running at speed_ratio × LP,
 # are Table 1's 3528 and 4524 r/min; the other stiffnesses were chosen so the

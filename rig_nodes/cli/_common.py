@@ -8,6 +8,27 @@ import sys
 
 from rig_nodes import validation as v
 
+# Bounds of the model commands' numeric options, so nothing runs for hours or fills
+# the memory (speeds: rig_nodes.model.plausibility.MAX_RPM).
+MAX_CAMPBELL_SPEEDS = 2000       # 4 r/min steps over 8000 r/min; each speed is one eig
+MAX_UNBALANCE_SPEEDS = 10000     # each speed is one linear solve
+MAX_HARMONICS = 20
+MAX_UNBALANCES = 64
+
+
+def number_arg(text: str) -> float:
+    """argparse type: any float literal ("1e9", "nan" too), so that the range check
+    afterwards can say what is allowed instead of argparse's "invalid int value"."""
+    try:
+        return float(text)
+    except ValueError:
+        import argparse
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+
+
+def count(name: str, value, low: int, high: int) -> int:
+    return v.number(name, value, low=low, high=high, integer=True)
+
 
 def add_model_options(p) -> None:
     p.add_argument("--config", help="rotor config YAML (default: config/rotor.yaml)")
@@ -18,31 +39,64 @@ def add_model_options(p) -> None:
 
 
 def add_speed_law_options(p) -> None:
-    p.add_argument("--ratio", type=float,
+    p.add_argument("--ratio", type=number_arg,
                    help="HP/LP speed ratio (default: speed_ratio of the config)")
 
 
 def load_system(args):
     from rig_nodes.model.config import load_rotor_config
     from rig_nodes.model.registry import build_model
+    check_outputs(args)
     cfg = load_rotor_config(args.config)
     return cfg, build_model(args.model, cfg)
 
 
 def ratio_of(args):
+    from rig_nodes.model.config import SPEED_RATIO
     if getattr(args, "ratio", None) is None:
         return None
-    return v.positive("--ratio", args.ratio)
+    low, high = SPEED_RATIO          # the same range as the config's speed_ratio
+    return v.number("--ratio", args.ratio, low=low, high=high, unit="HP/LP")
 
 
-def rpm(name: str, value, low: float = 0.0, high: float = 1e6) -> float:
-    return v.number(name, value, low=low, high=high, unit="r/min")
+def rpm(name: str, value, low: float = 0.0) -> float:
+    from rig_nodes.model.plausibility import MAX_RPM
+    return v.number(name, value, low=low, high=MAX_RPM, unit="r/min")
+
+
+def output_file(option: str, path: str, suffix: str | None = None):
+    """A file this command may write: its folder exists, it is not a folder itself."""
+    from pathlib import Path
+    p = Path(path)
+    if suffix and p.suffix.lower() != suffix:
+        raise v.fail(option, path, f"must be a {suffix} file name")
+    if p.is_dir():
+        raise v.fail(option, path, "is a folder; give a file name")
+    if not p.parent.is_dir():
+        raise v.fail(option, path, f"its folder {str(p.parent)!r} does not exist")
+    return p
+
+
+def output_dir(option: str, path) -> None:
+    from pathlib import Path
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise v.fail(option, str(path), "exists and is not a folder")
+
+
+def check_outputs(args) -> None:
+    """Output paths are checked before any computation (no traceback at the end)."""
+    if getattr(args, "plot", None):
+        output_file("--plot", args.plot, ".png")
 
 
 def emit(args, result, extra: dict | None = None) -> None:
     """Table or JSON on stdout; plot if asked."""
     if args.plot:
-        path = result.plot(args.plot)
+        try:
+            path = result.plot(args.plot)
+        except OSError as exc:
+            raise v.fail("--plot", args.plot, f"cannot be written ({exc.strerror})") from None
         if not args.json:
             print(f"plot: {path}")
     if args.json:

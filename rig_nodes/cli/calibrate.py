@@ -1,13 +1,13 @@
 """`rig calibrate`: tune stiffnesses so the model hits target critical speeds."""
 
-from rig_nodes.cli._common import add_speed_law_options, ratio_of
+from rig_nodes.cli._common import add_speed_law_options, number_arg, ratio_of
 
 
 def register(sub):
     from rig_nodes.model.calibrate import GROUPS
     p = sub.add_parser("calibrate", help="fit stiffnesses to target forward 1xLP critical speeds")
     p.add_argument("--config", help="rotor config YAML (default: config/rotor.yaml)")
-    p.add_argument("--targets", type=float, nargs="+", default=[3528.0, 4524.0],
+    p.add_argument("--targets", type=number_arg, nargs="+", default=[3528.0, 4524.0],
                    help="target critical speeds, r/min (default: Table 1, 3528 4524)")
     p.add_argument("--params", nargs="+", default=["B3", "B4"], choices=list(GROUPS),
                    help="stiffness groups to scale (default: B3 B4)")
@@ -20,13 +20,23 @@ def register(sub):
 def run(args):
     import json
 
+    from rig_nodes.cli._common import output_file, rpm
     from rig_nodes.model.calibrate import calibrate
     from rig_nodes.model.config import load_rotor_config
+    from rig_nodes.errors import RigError
     from rig_nodes.paths import DEFAULT_ROTOR_CONFIG
-    src = args.config or DEFAULT_ROTOR_CONFIG
-    result = calibrate(load_rotor_config(src), args.targets, args.params, ratio=ratio_of(args))
+    targets = [rpm("--targets", t, low=1.0) for t in args.targets]
     if args.output:
-        result.write(src, args.output)
+        output_file("--output", args.output)
+    ratio = ratio_of(args)
+    src = args.config or DEFAULT_ROTOR_CONFIG
+    result = calibrate(load_rotor_config(src), targets, args.params, ratio=ratio)
+    if args.output:
+        try:
+            result.write(src, args.output)
+        except OSError as exc:
+            raise RigError(f"--output = {args.output!r}: cannot be written "
+                           f"({exc.strerror})") from None
     if args.json:
         print(json.dumps({**result.to_dict(), "output": args.output}, indent=1))
     else:

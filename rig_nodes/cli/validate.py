@@ -18,15 +18,24 @@ def run(args) -> int:
     import json
     import sys
 
-    from rig_nodes.cli._common import _finite
+    from rig_nodes.cli._common import _finite, output_dir
+    from rig_nodes.errors import RigError
     from rig_nodes.model.config import load_rotor_config
+    from rig_nodes.model.registry import build_model
     from rig_nodes.model.validation_report import validate
     from rig_nodes.paths import REPORTS_DIR
 
-    cfg = load_rotor_config(args.config)
-    report = validate(cfg)
     out = args.output or REPORTS_DIR / "validation"
-    paths = report.write(out)
+    output_dir("--output", out)
+    cfg = load_rotor_config(args.config)
+    build_model("lumped", cfg)         # refuses a rotor whose modes are absurd
+    if "fe" in cfg.extra:
+        build_model("fe", cfg)
+    report = validate(cfg)
+    try:
+        paths = report.write(out)
+    except OSError as exc:
+        raise RigError(f"--output = {str(out)!r}: cannot be written ({exc.strerror})") from None
     if args.json:
         json.dump(_finite(report.to_dict()), sys.stdout, indent=1)
         sys.stdout.write("\n")

@@ -22,6 +22,7 @@ from rig_nodes.model.campbell import campbell
 from rig_nodes.model.config import RotorConfig, write_with_values
 from rig_nodes.model.lumped import build_lumped
 from rig_nodes.model.modal import RAD_S_PER_RPM
+from rig_nodes.model.plausibility import MAX_RPM, check_modes
 
 TABLE1_RPM = (3528.0, 4524.0)
 DEFAULT_PARAMS = ("B3", "B4")
@@ -120,6 +121,7 @@ def calibrate(cfg: RotorConfig, targets_rpm=TABLE1_RPM, params=DEFAULT_PARAMS,
     targets = tuple(float(t) for t in targets_rpm)
     params = tuple(params)
     _check(targets, params)
+    check_modes(build_lumped(cfg), cfg.source)    # an absurd rotor is not calibrated
     max_rpm = 1.6 * max(targets)
 
     def residuals(log_f):
@@ -130,22 +132,52 @@ def calibrate(cfg: RotorConfig, targets_rpm=TABLE1_RPM, params=DEFAULT_PARAMS,
         return np.array(crit) / np.array(targets) - 1
 
     sol = least_squares(residuals, np.zeros(len(params)), xtol=1e-12, ftol=1e-12, gtol=1e-12,
-                        diff_step=1e-6, max_nfev=200)
+                        diff_step=1e-6, max_nfev=200, bounds=_log_bounds(cfg, params))
     factors = {p: float(math.exp(x)) for p, x in zip(params, sol.x)}
     new = scaled(cfg, factors)
     achieved = forward_lp_criticals(new, max_rpm, n_speeds=120, ratio=ratio)[:len(targets)]
     if len(achieved) < len(targets) or max(abs(a / t - 1) for a, t in zip(achieved, targets)) > 1e-3:
         raise RigError(f"calibration of {', '.join(params)} did not reach the targets "
-                       f"{list(targets)} r/min (model gives {[round(a, 1) for a in achieved]}); "
+                       f"{list(targets)} r/min (model gives "
+                       f"{[round(float(a), 1) for a in achieved]}); "
                        f"choose other parameters (allowed: {', '.join(GROUPS)})")
-    values = {(*path, "value"): current_value(new, path) for p in params for path in GROUPS[p]}
+    values = {(*path, "value"): _clip(path, current_value(new, path))
+              for p in params for path in GROUPS[p]}
     return CalibrationResult(new, params, factors, targets, tuple(achieved), values)
 
 
+def value_bounds(path: tuple) -> tuple[float, float]:
+    """The config's plausible range of a calibrated value (config.py)."""
+    from rig_nodes.model import config as c
+    spec = {"supports": c.SUPPORT_PARAMS, "inter_shaft_bearing": c.INTER_SHAFT_PARAMS,
+            "coupling": c.COUPLING_PARAMS, "hp_shaft": c.HP_SHAFT_PARAMS,
+            "lpt_shaft": c.LPT_SHAFT_PARAMS}[path[0]]
+    return {key: bounds for key, _, bounds in spec}[path[-1]]
+
+
+def _log_bounds(cfg: RotorConfig, params) -> tuple[np.ndarray, np.ndarray]:
+    """Search bounds on the log factors: every scaled value stays in its config range,
+    so the result can be loaded again (a start outside its range is not bounded)."""
+    lo, hi = [], []
+    for p in params:
+        values = [(current_value(cfg, path), value_bounds(path)) for path in GROUPS[p]]
+        a = max(math.log(low / val) for val, (low, _) in values)
+        b = min(math.log(high / val) for val, (_, high) in values)
+        lo.append(a if a < 0 else -np.inf)
+        hi.append(b if b > 0 else np.inf)
+    return np.array(lo), np.array(hi)
+
+
+def _clip(path: tuple, value: float) -> float:
+    low, high = value_bounds(path)     # exp(log(high / v)) * v may miss high by an ulp
+    return min(max(value, low), high) if low * 0.999 <= value <= high * 1.001 else value
+
+
 def _check(targets, params):
-    if not targets or any(not math.isfinite(t) or t <= 0 for t in targets):
-        raise RigError(f"targets = {list(targets)}: must be positive finite speeds in r/min")
-    if list(targets) != sorted(targets):
+    if not targets or any(not math.isfinite(t) or not 0 < t <= MAX_RPM for t in targets):
+        raise RigError(f"targets = {list(targets)}: must be positive finite speeds in r/min, "
+                       f"at most {MAX_RPM:g}")
+    if list(targets) != sorted(set(targets)):
         raise RigError(f"targets = {list(targets)}: must be ascending (1st, 2nd, ... critical)")
     for p in params:
         if p not in GROUPS:

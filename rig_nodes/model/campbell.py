@@ -10,7 +10,11 @@ excitation line n × (LP or HP speed): for the default model, Table 1's
 3528 and 4524 r/min are the first two *forward* crossings of the 1×LP line with
 HP at the configured ratio. Each crossing is refined by root finding on the
 branch (the eigen-solution nearest in shape to the tracked one), not by
-interpolating the grid.
+interpolating the grid, and kept only if the refined mode lies on its line.
+
+Only modes that can resonate (damping ratio < 1/√2) are tracked; when fewer than
+asked exist somewhere in the sweep, fewer branches are tracked and `note` says
+why. A sweep that meets no line says "no critical speed in range".
 """
 
 from __future__ import annotations
@@ -22,7 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rig_nodes.model.characters import mode_character
-from rig_nodes.model.modal import (RAD_S_PER_RPM, eigen, eigen_batch, forward_fraction, mac,
+from rig_nodes.errors import RigError
+from rig_nodes.model.modal import (RAD_S_PER_RPM, eigen, forward_fraction, iter_eigen, mac,
                                    make_mode)
 from rig_nodes.model.system import RotorSystem
 
@@ -31,6 +36,10 @@ DEFAULT_EXCITATIONS: tuple[Excitation, ...] = (("LP", 1), ("HP", 1))
 # Extra eigen-solutions considered when matching, so a branch can be followed
 # when it moves past the last tracked one.
 SPARE_MODES = 4
+RESONANT_ZETA = 1 / math.sqrt(2)
+# A refined crossing whose mode is off its excitation line by more than this
+# (relative) was a tracking artefact (veering, a swapped branch) and is dropped.
+CROSSING_RTOL = 1e-3
 
 
 @dataclass
@@ -68,6 +77,7 @@ class CampbellResult:
     characters: list[str]            # per branch, at the first speed
     excitations: tuple[Excitation, ...]
     critical_speeds: list[CriticalSpeed]
+    note: str = ""                   # why fewer branches than asked are tracked, if so
 
     @property
     def lp_rpm(self) -> np.ndarray:
@@ -92,7 +102,9 @@ class CampbellResult:
                               "whirl": self.whirl()[:, j].tolist()}
                              for j in range(self.frequencies_hz.shape[1])],
                 "excitations": [f"{n}x{s}" for s, n in self.excitations],
-                "critical_speeds": [c.to_dict() for c in self.critical_speeds]}
+                "critical_speeds": [c.to_dict() for c in self.critical_speeds],
+                "note": self.note or (self.no_critical_note() if not self.critical_speeds
+                                      else "")}
 
     def table(self) -> str:
         lines = [f"Critical speeds of the {self.system.name} model "
@@ -102,7 +114,21 @@ class CampbellResult:
         for c in self.critical_speeds:
             lines.append(f"{c.lp_rpm:>9.1f} {c.hp_rpm:>9.1f} {f'{c.order}x{c.excitation}':>7} "
                          f"{c.whirl:>9} {c.frequency_hz:>8.2f} {c.damping_ratio:>7.4f}  {c.mode}")
+        if not self.critical_speeds:
+            lines.append(self.no_critical_note())
+        if self.note:
+            lines.append(f"note: {self.note}")
         return "\n".join(lines)
+
+    def no_critical_note(self) -> str:
+        """Why the list is empty: where the branches are, against the excitation lines."""
+        lowest = float(np.min(self.frequencies_hz[0]))
+        fastest = max(n * (self.lp_speeds if s == "LP" else self.hp_speeds)[-1] / (2 * math.pi)
+                      for s, n in self.excitations)
+        return (f"no critical speed in range: no branch meets "
+                f"{', '.join(f'{n}x{s}' for s, n in self.excitations)} up to LP "
+                f"{self.lp_rpm[-1]:.0f} r/min (the fastest line reaches {fastest:.1f} Hz; the "
+                f"lowest mode is at {lowest:.1f} Hz at LP {self.lp_rpm[0]:.0f} r/min)")
 
     def plot(self, path, max_frequency_hz: float | None = None):
         from rig_nodes.model.plotting import plot_campbell
@@ -132,13 +158,31 @@ def campbell(system: RotorSystem, lp_speeds: np.ndarray, *, ratio: float | None 
     hp = np.asarray(law(lp), dtype=float)
     n_speeds = len(lp)
 
+    # The oscillatory modes at each speed (with spares for the matching). Heavy damping
+    # or a backward branch reaching zero frequency leaves fewer than asked somewhere:
+    # then fewer branches are tracked, and the result says so.
+    solutions = [_resonant(lam, vec, n_modes + SPARE_MODES)
+                 for lam, vec in iter_eigen(system, lp, hp, damped)]
+    counts = [len(lam) for lam, _ in solutions]
+    note = ""
+    if min(counts) < n_modes:
+        k = int(np.argmin(counts))
+        if counts[k] == 0:
+            raise RigError(f"Campbell diagram of the {system.name} model: no mode can resonate "
+                           f"at LP {lp[k] / RAD_S_PER_RPM:.0f} r/min (every damping ratio is "
+                           f">= 0.707)")
+        note = (f"{counts[k]} of the {n_modes} branches asked are tracked: at LP "
+                f"{lp[k] / RAD_S_PER_RPM:.0f} r/min only {counts[k]} modes can resonate "
+                f"(damping ratio < 0.707; the others are overdamped or at zero frequency)")
+        n_modes = counts[k]
+
     freqs = np.empty((n_speeds, n_modes))
     zetas = np.empty((n_speeds, n_modes))
     fwd = np.empty((n_speeds, n_modes))
     shapes = []                      # tracked shapes per speed (n_dof, n_modes)
     prev = None
     mass_diag = np.diag(system.M)
-    for k, (lam, vec) in enumerate(eigen_batch(system, lp, hp, damped)):
+    for k, (lam, vec) in enumerate(solutions):
         take = min(len(lam), n_modes + SPARE_MODES)
         lam, vec = lam[:take], vec[:, :take]
         if prev is None:
@@ -160,11 +204,22 @@ def campbell(system: RotorSystem, lp_speeds: np.ndarray, *, ratio: float | None 
         for j in range(n_modes):
             g = freqs[:, j] - order * speeds / (2 * math.pi)
             for k in np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)[0]:
-                crits.append(_refine(system, law, source, order, j, lp, 2 * math.pi * g, k,
-                                     shapes[k][:, j], damped))
+                c = _refine(system, law, source, order, j, lp, 2 * math.pi * g, k,
+                            shapes[k][:, j], damped)
+                line_hz = order * (c.lp_rpm if source == "LP" else c.hp_rpm) / 60
+                if abs(c.frequency_hz - line_hz) <= CROSSING_RTOL * line_hz:
+                    crits.append(c)
     crits.sort(key=lambda c: (c.excitation, c.lp_rpm))
     return CampbellResult(system, lp, hp, freqs, zetas, fwd, characters, tuple(excitations),
-                          crits)
+                          crits, note)
+
+
+def _resonant(lam, vec, take):
+    """The first `take` modes that can resonate: ζ < 1/√2 (a mode damped more has no
+    amplitude peak at all). Overdamped pairs turned slightly complex by the gyroscopic
+    coupling would otherwise sit below the real branches and be tracked instead."""
+    keep = np.nonzero(-lam.real < RESONANT_ZETA * np.abs(lam))[0][:take]
+    return lam[keep], vec[:, keep]
 
 
 def _branch_eigen(system, law, omega_lp, ref_shape, damped):

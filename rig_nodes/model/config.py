@@ -2,13 +2,17 @@
 
 Every physical parameter is written as ``{value: ..., unit: ..., meaning: ...}``.
 The loader checks the keys, the unit string (so a value typed in mm where m is
-expected is caught), the range, and the geometry the paper's model needs (for
-example D2 strictly between the B2 and B5 bearing planes). It is the only place
+expected is caught), a plausible physical range per parameter, relations every
+real disc obeys (J_polar <= 2 J_diametral, radius of gyration, eccentricity), and
+the geometry the paper's model needs (for example D2 strictly between the B2 and
+B5 bearing planes). Whether the parameters together make a plausible rotor is
+checked on its modes when a model is built (plausibility.py). It is the only place
 the file is interpreted; every model builder takes the `RotorConfig` it returns.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -17,6 +21,7 @@ import yaml
 
 from rig_nodes import validation as v
 from rig_nodes.errors import ConfigError
+from rig_nodes.model.config_file import read_yaml_document
 from rig_nodes.paths import DEFAULT_ROTOR_CONFIG
 
 DISC_ROTOR = {"D1": "LP", "D2": "LP", "D3": "HP", "D4": "HP"}
@@ -24,21 +29,42 @@ DISC_NAMES = tuple(DISC_ROTOR)
 # The paper's topology: which disc body each ground support acts on.
 GROUND_SUPPORT_DISC = {"B1": "D1", "B2": "D2", "B3": "D3", "B5": "D2"}
 
-# (key, unit, kind) for the parameters of each section; kind is one of
-# "positive", "non_negative", "any" (finite), "ratio" (finite > 0).
-DISC_PARAMS = (("x", "m", "any"), ("mass", "kg", "positive"),
-               ("diametral_inertia", "kg*m^2", "positive"),
-               ("polar_inertia", "kg*m^2", "positive"))
-SUPPORT_PARAMS = (("x", "m", "any"), ("ky", "N/m", "positive"), ("kz", "N/m", "positive"),
-                  ("cy", "N*s/m", "non_negative"), ("cz", "N*s/m", "non_negative"))
-INTER_SHAFT_PARAMS = (("x", "m", "any"), ("ky", "N/m", "positive"), ("kz", "N/m", "positive"),
-                      ("k_theta", "N*m/rad", "positive"), ("cy", "N*s/m", "non_negative"),
-                      ("cz", "N*s/m", "non_negative"))
-COUPLING_PARAMS = (("x_c1", "m", "any"), ("x_c2", "m", "any"), ("EI", "N*m^2", "positive"))
-HP_SHAFT_PARAMS = (("EI", "N*m^2", "positive"),)
-LPT_SHAFT_PARAMS = (("EI", "N*m^2", "positive"),)
-UNBALANCE_PARAMS = (("amount", "kg*m", "non_negative"), ("phase", "deg", "any"))
-PROBE_PARAMS = (("offset", "m", "any"),)
+# Plausible ranges (low, high), SI, for a laboratory or aero-engine rotor. They are
+# wide on purpose (a bench rig of a few kg up to a large turbofan's fan rotor); a
+# value outside is a typing or unit error, or a rotor this model is not meant for.
+POSITION = (0.0, 10.0)        # m from the front of the rig; the longest turbofans are ~7 m
+MASS = (1e-3, 1e4)            # kg: a 1 g trim disc .. 10 t (a large fan rotor is ~1 t)
+INERTIA = (1e-7, 1e5)         # kg*m^2: 1 g at 10 mm .. 10 t at 3 m radius of gyration
+STIFFNESS = (1e3, 1e10)       # N/m: soft rubber mount (1e3) .. squirrel cages (1e5..1e7) ..
+                              # stiffest rolling-element bearings and pedestals (1e9)
+ANGULAR_STIFFNESS = (1.0, 1e9)   # N*m/rad: a roller bearing resists tilt little (1e3..1e5);
+                                 # a duplex ball-bearing pair ~1e7
+DAMPING = (0.0, 1e6)          # N*s/m: none .. squeeze-film dampers of large engines (1e4..1e5)
+BENDING_STIFFNESS = (1.0, 1e10)  # N*m^2: steel shaft of 5 mm (6 N*m^2) .. 1 m tube (1e10)
+SPEED_RATIO = (0.1, 10.0)     # HP/LP: two-spool engines run 1.2..3; a rig may run HP slower
+UNBALANCE = (0.0, 10.0)       # kg*m: balanced .. fan-blade-off (a 5 kg blade at 0.8 m = 4 kg*m)
+PHASE = (-360.0, 360.0)       # deg: one turn either way
+PROBE_OFFSET = (-2.0, 2.0)    # m: probe plane within the length of a disc's rigid body
+# Relations a real rigid disc obeys (checked by `check_physics`):
+GYRATION_RADIUS = (1e-3, 3.0)   # m, sqrt(J/m): a 2 mm pin .. the largest fan (r ~ 1.7 m)
+MAX_ECCENTRICITY = 0.01         # m, U/m of a disc: a fan blade-off is ~8 mm; balancing grade
+                                # G40 at 100 r/min is 4 mm
+
+# (key, unit, (low, high)) for the parameters of each section.
+DISC_PARAMS = (("x", "m", POSITION), ("mass", "kg", MASS),
+               ("diametral_inertia", "kg*m^2", INERTIA),
+               ("polar_inertia", "kg*m^2", INERTIA))
+SUPPORT_PARAMS = (("x", "m", POSITION), ("ky", "N/m", STIFFNESS), ("kz", "N/m", STIFFNESS),
+                  ("cy", "N*s/m", DAMPING), ("cz", "N*s/m", DAMPING))
+INTER_SHAFT_PARAMS = (("x", "m", POSITION), ("ky", "N/m", STIFFNESS),
+                      ("kz", "N/m", STIFFNESS), ("k_theta", "N*m/rad", ANGULAR_STIFFNESS),
+                      ("cy", "N*s/m", DAMPING), ("cz", "N*s/m", DAMPING))
+COUPLING_PARAMS = (("x_c1", "m", POSITION), ("x_c2", "m", POSITION),
+                   ("EI", "N*m^2", BENDING_STIFFNESS))
+HP_SHAFT_PARAMS = (("EI", "N*m^2", BENDING_STIFFNESS),)
+LPT_SHAFT_PARAMS = (("EI", "N*m^2", BENDING_STIFFNESS),)
+UNBALANCE_PARAMS = (("amount", "kg*m", UNBALANCE), ("phase", "deg", PHASE))
+PROBE_PARAMS = (("offset", "m", PROBE_OFFSET),)
 
 
 @dataclass(frozen=True)
@@ -127,16 +153,20 @@ TOP_LEVEL = ("speed_ratio", "discs", "supports", "inter_shaft_bearing", "couplin
 def load_rotor_config(path: str | Path | None = None) -> RotorConfig:
     """Read and validate a rotor config file (the shipped default if no path)."""
     path = Path(path) if path is not None else DEFAULT_ROTOR_CONFIG
-    data = v.load_yaml(path, "rotor config")
     try:
+        data = read_yaml_document(path, "rotor config", TOP_LEVEL)
         return rotor_config_from_dict(data, source=str(path))
     except ConfigError as exc:
-        raise ConfigError(f"{path}: {exc}") from None
+        text = str(exc)
+        if len(text) > 400:      # a key or value of the file quoted at length: keep one line
+            text = f"{text[:200]} ... {text[-150:]}"
+        raise ConfigError(text if text.startswith("rotor config file") else f"{path}: {text}") \
+            from None
 
 
 def rotor_config_from_dict(data: Any, source: str = "<memory>") -> RotorConfig:
     v.check_keys("", data, TOP_LEVEL, tuple(EXTRA_SECTIONS))
-    ratio = _param("speed_ratio", data["speed_ratio"], "1", "ratio")
+    ratio = _param("speed_ratio", data["speed_ratio"], "1", SPEED_RATIO)
 
     discs_raw = v.check_keys("discs", data["discs"], DISC_NAMES)
     discs = {}
@@ -171,6 +201,7 @@ def rotor_config_from_dict(data: Any, source: str = "<memory>") -> RotorConfig:
                       lpt_shaft_EI=lpt_ei, unbalance=unbalance, probes=probes,
                       source=source, raw=data, extra=extra)
     check_geometry(cfg)
+    check_physics(cfg)
     return cfg
 
 
@@ -220,19 +251,64 @@ def _probe(i: int, raw: Any) -> ProbeStation:
 def _params(where: str, raw: Any, spec) -> dict[str, float]:
     keys = [k for k, _, _ in spec]
     v.check_keys(where, raw, keys)
-    return {k: _param(f"{where}.{k}", raw[k], unit, kind) for k, unit, kind in spec}
+    return {k: _param(f"{where}.{k}", raw[k], unit, bounds) for k, unit, bounds in spec}
 
 
-def _param(where: str, raw: Any, unit: str, kind: str) -> float:
+def _param(where: str, raw: Any, unit: str, bounds: tuple[float, float] | None,
+           integer: bool = False) -> float:
+    """A {value, unit[, meaning]} parameter with the value in bounds (None: any finite)."""
+    if not isinstance(raw, dict):
+        raise v.fail(where, _short(raw), f"must be a mapping {{value: ..., unit: {unit!r}, "
+                                         f"meaning: ...}}")
     v.check_keys(where, raw, ("value", "unit"), ("meaning",))
     if raw["unit"] != unit:
-        raise v.fail(f"{where}.unit", raw["unit"], f"must be {unit!r}")
+        raise v.fail(f"{where}.unit", _short(raw["unit"]), f"must be {unit!r}")
     value = raw["value"]
-    if kind in ("positive", "ratio"):
-        return v.positive(f"{where}.value", value, unit)
-    if kind == "non_negative":
-        return v.non_negative(f"{where}.value", value, unit)
-    return v.number(f"{where}.value", value, unit=unit)
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e300:
+        value = math.inf if value > 0 else -math.inf   # beyond float range: reported as inf
+    low, high = bounds if bounds is not None else (None, None)
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        value = _short(value)
+    return v.number(f"{where}.value", value, low=low, high=high, unit=unit, integer=integer)
+
+
+def _short(value: Any) -> Any:
+    """Values quoted in messages stay on one readable line (a file may hold anything)."""
+    text = repr(value)
+    return value if len(text) <= 80 else _Elided(f"{text[:60]} ... ({len(text)} characters)")
+
+
+class _Elided(str):
+    def __repr__(self) -> str:
+        return str(self)
+
+
+def check_physics(cfg: RotorConfig) -> None:
+    """Relations every real rigid disc obeys; catches values typed in the wrong unit."""
+    for d in cfg.discs.values():
+        where = f"discs.{d.name}"
+        # Perpendicular-axis bound of any rigid body: I_polar <= I_y + I_z = 2 Jd.
+        if d.polar_inertia > 2 * d.diametral_inertia * (1 + 1e-9):
+            raise v.fail(f"{where}.polar_inertia.value", d.polar_inertia,
+                         f"must be <= 2 x diametral_inertia ({2 * d.diametral_inertia:g} "
+                         f"kg*m^2): no rigid body has more (a thin disc has exactly 2 x)")
+        for key in ("diametral_inertia", "polar_inertia"):
+            radius = math.sqrt(getattr(d, key) / d.mass)
+            low, high = GYRATION_RADIUS
+            if not low <= radius <= high:
+                raise v.fail(f"{where}.{key}.value", getattr(d, key),
+                             f"with mass {d.mass:g} kg the radius of gyration sqrt(J/m) is "
+                             f"{radius:.3g} m; it must be {low:g}..{high:g} m")
+    for i, u in enumerate(cfg.unbalance):
+        check_eccentricity(f"unbalance[{i}].amount.value", u.amount, u.disc,
+                           cfg.discs[u.disc].mass)
+
+
+def check_eccentricity(where: str, amount: float, disc: str, mass: float) -> None:
+    if amount > MAX_ECCENTRICITY * mass:
+        raise v.fail(where, amount, f"is an eccentricity U/m = {amount / mass:.3g} m of the "
+                     f"{mass:g} kg disc {disc}; must be <= {MAX_ECCENTRICITY:g} m, i.e. "
+                     f"amount <= {MAX_ECCENTRICITY * mass:g} kg*m")
 
 
 # ---------------------------------------------------------------- writing back

@@ -14,19 +14,29 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from rig_nodes import validation as v
+from rig_nodes.model.config import POSITION, _param, _params
 from rig_nodes.model.fe_beam import Material, TubeSection
 
 LPT_MAPPINGS = ("equivalent_bearings", "series_shaft")
 SHAFT_MASS = ("from_discs", "added")
-MATERIAL_PARAMS = (("E", "Pa", "positive"), ("nu", "1", "any"),
-                   ("density", "kg/m^3", "positive"))
-SECTION_PARAMS = (("x_start", "m", "any"), ("x_end", "m", "any"),
-                  ("outer_diameter", "m", "positive"), ("inner_diameter", "m", "non_negative"))
+# Plausible ranges (SI). E: polymers (1e9) .. diamond (1.2e12) and the near-rigid hubs'
+# 10 x steel (2.06e12). Density: the hubs' 1/1000 of steel (7.85) .. osmium (22600).
+# nu: the thermodynamic bounds of an isotropic solid, -1 < nu < 0.5 (open: checked below).
+MODULUS = (1e9, 1e13)
+DENSITY = (1.0, 3e4)
+DIAMETER = (1e-3, 3.0)                 # m: a 1 mm wire .. the largest engine drums
+FIT_RATIO = (1e-3, 1e3)                # recorded stiffness ratios: positive, near 1
+MATERIAL_PARAMS = (("E", "Pa", MODULUS), ("nu", "1", (-1.0, 0.5)), ("density", "kg/m^3", DENSITY))
+SECTION_PARAMS = (("x_start", "m", POSITION), ("x_end", "m", POSITION),
+                  ("outer_diameter", "m", DIAMETER), ("inner_diameter", "m", (0.0, DIAMETER[1])))
 SECTION_KEYS = ("name", "material", "mass_from") + tuple(k for k, _, _ in SECTION_PARAMS)
 ROTOR_SECTIONS = {"LP": "lp_sections", "HP": "hp_sections"}
 ROTOR_DISCS = {"LP": ("D1", "D2"), "HP": ("D3", "D4")}
 MIN_NODES = 2
-MAX_NODES = 2000
+# Assembly is dense (n_dof^2 per element) and the full model's eigenproblem grows
+# with n_dof^3: 200 nodes per rotor (1600 DOF, ~10 s to build) is far past the
+# mesh convergence (doubling the paper's 30 + 12 moves the first modes < 0.5 %).
+MAX_NODES = 200
 
 
 @dataclass(frozen=True)
@@ -72,8 +82,6 @@ class FEConfig:
 
 def parse_fe_section(raw, where: str = "fe") -> FEConfig:
     """Validate the `fe:` mapping; errors name the dotted field, value and range."""
-    from rig_nodes.model.config import _param   # the same {value, unit} rules as the rest
-
     v.check_keys(where, raw, ("mesh", "reduction_modes", "lpt_shaft", "shaft_mass", "materials",
                               "lp_sections", "hp_sections"), ("fit",))
     mesh = v.check_keys(f"{where}.mesh", raw["mesh"], ("lp_nodes", "hp_nodes"))
@@ -98,8 +106,9 @@ def parse_fe_section(raw, where: str = "fe") -> FEConfig:
     fit = raw.get("fit", {})
     if not isinstance(fit, dict):
         raise v.fail(f"{where}.fit", fit, "must be a mapping (the recorded fit result)")
-    fit = {k: _param(f"{where}.fit.{k}", val, val.get("unit") if isinstance(val, dict) else "",
-                     "any") for k, val in fit.items()}
+    if fit:
+        v.check_keys(f"{where}.fit", fit, ("stiffness_ratio_min", "stiffness_ratio_max"))
+    fit = {k: _param(f"{where}.fit.{k}", val, "1", FIT_RATIO) for k, val in fit.items()}
     return FEConfig(lp_nodes=counts["lp_nodes"], hp_nodes=counts["hp_nodes"],
                     reduction_modes=reduction, lpt_shaft=mapping, shaft_mass=shaft_mass,
                     materials=materials,
@@ -108,13 +117,10 @@ def parse_fe_section(raw, where: str = "fe") -> FEConfig:
 
 def _count(where: str, raw, low: int, high: int) -> int:
     """An integer {value, unit: "1"} parameter; the message shows the value as written."""
-    from rig_nodes.model.config import _param
-    _param(where, raw, "1", "any")
-    return v.number(f"{where}.value", raw["value"], low=low, high=high, integer=True)
+    return _param(where, raw, "1", (low, high), integer=True)
 
 
 def _material(where: str, name: str, raw) -> Material:
-    from rig_nodes.model.config import _params
     p = _params(where, raw, MATERIAL_PARAMS)
     nu = v.number(f"{where}.nu.value", p["nu"], low=-1.0, high=0.5, low_open=True,
                   high_open=True)
@@ -123,7 +129,6 @@ def _material(where: str, name: str, raw) -> Material:
 
 def _sections(where: str, raw, materials: dict[str, Material],
               disc_names: tuple[str, ...]) -> tuple[SectionSpec, ...]:
-    from rig_nodes.model.config import _params
     if not isinstance(raw, list) or not raw:
         raise v.fail(where, raw, "must be a list of sections from front to rear")
     out = []

@@ -120,28 +120,40 @@ def eigen(system: RotorSystem, omega_lp: float, omega_hp: float, damped: bool = 
 
 
 def eigen_batch(system: RotorSystem, omega_lp, omega_hp, damped: bool = True):
-    """`eigen` at many operating points with one stacked LAPACK call."""
+    """`eigen` at many operating points with stacked LAPACK calls (a list)."""
+    return list(iter_eigen(system, omega_lp, omega_hp, damped))
+
+
+# Memory of one stacked batch of state matrices and their eigenvectors; a long sweep
+# of a large model is solved in batches instead of all at once.
+EIG_BATCH_BYTES = 32 << 20
+
+
+def iter_eigen(system: RotorSystem, omega_lp, omega_hp, damped: bool = True):
+    """`eigen` at each operating point in turn, solved in stacked batches."""
     mats = system.solver_matrices()       # the system, or its projection on a basis
     n = mats.M.shape[0]
-    lp = np.asarray(omega_lp, dtype=float)
-    hp = np.asarray(omega_hp, dtype=float)
+    lp = np.atleast_1d(np.asarray(omega_lp, dtype=float))
+    hp = np.atleast_1d(np.asarray(omega_hp, dtype=float))
     minv = _inverse_mass(mats)
-    a = np.zeros((len(lp), 2 * n, 2 * n))
-    a[:, :n, n:] = np.eye(n)
-    a[:, n:, :n] = -minv @ mats.K
-    damping = (lp[:, None, None] * mats.G["LP"] + hp[:, None, None] * mats.G["HP"]
-               + (mats.C if damped else 0.0))
-    a[:, n:, n:] = -minv @ damping
-    lam, vec = np.linalg.eig(a)
-    out = []
-    for k in range(len(lp)):
-        keep = np.nonzero(lam[k].imag > 1e-9 * np.abs(lam[k]).max())[0]
-        keep = keep[np.argsort(lam[k, keep].imag)]
-        lk, vk = lam[k, keep], vec[k, :n, keep].T
-        if system.basis is not None:
-            vk = system.basis @ vk
-        out.append((lk, split_degenerate_pairs(lk, vk)))
-    return out
+    stiffness = -minv @ mats.K
+    step = max(1, EIG_BATCH_BYTES // (3 * 16 * (2 * n) ** 2))
+    for first in range(0, len(lp), step):
+        blp, bhp = lp[first:first + step], hp[first:first + step]
+        a = np.zeros((len(blp), 2 * n, 2 * n))
+        a[:, :n, n:] = np.eye(n)
+        a[:, n:, :n] = stiffness
+        damping = (blp[:, None, None] * mats.G["LP"] + bhp[:, None, None] * mats.G["HP"]
+                   + (mats.C if damped else 0.0))
+        a[:, n:, n:] = -minv @ damping
+        lam, vec = np.linalg.eig(a)
+        for k in range(len(blp)):
+            keep = np.nonzero(lam[k].imag > 1e-9 * np.abs(lam[k]).max())[0]
+            keep = keep[np.argsort(lam[k, keep].imag)]
+            lk, vk = lam[k, keep], vec[k, :n, keep].T
+            if system.basis is not None:
+                vk = system.basis @ vk
+            yield lk, split_degenerate_pairs(lk, vk)
 
 
 def _spin_rotation(v: np.ndarray) -> np.ndarray:

@@ -11,6 +11,7 @@ from collections.abc import Callable
 from rig_nodes.errors import RigError
 from rig_nodes.model.config import RotorConfig
 from rig_nodes.model.lumped import build_lumped
+from rig_nodes.model.plausibility import check_modes
 from rig_nodes.model.system import RotorSystem
 
 MODEL_BUILDERS: dict[str, Callable[[RotorConfig], RotorSystem]] = {"lumped": build_lumped}
@@ -30,7 +31,11 @@ def model_names() -> list[str]:
 
 
 def build_model(name: str, cfg: RotorConfig) -> RotorSystem:
+    """The named model of a config; ConfigError if its modes are not a rotor's
+    (values each in range can still combine into an absurd one: plausibility.py)."""
     _load_optional_models()
     if name not in MODEL_BUILDERS:
         raise RigError(f"model = {name!r}: allowed: {', '.join(MODEL_BUILDERS)}")
-    return MODEL_BUILDERS[name](cfg)
+    system = MODEL_BUILDERS[name](cfg)
+    check_modes(system, cfg.source)
+    return system

@@ -18,6 +18,7 @@ from rig_nodes.model.modal import RAD_S_PER_RPM
 from rig_nodes.model.system import RotorSystem
 
 ORDERS = ("1xLP", "1xHP")
+SOLVE_BYTES = 32 << 20       # one stacked batch of dynamic stiffness matrices (a few copies live)
 
 
 @dataclass(frozen=True)
@@ -113,6 +114,26 @@ class UnbalanceResponse:
                 for i, n in enumerate(self.bearing_names())}
         return out
 
+    def table(self) -> str:
+        """Peak of each probe's response per order (um 0-pk and pk-pk, LP r/min)."""
+        lines = [f"Unbalance response peaks of the {self.system.name} model (steady state, "
+                 f"LP {self.lp_rpm[0]:.0f}-{self.lp_rpm[-1]:.0f} r/min, probe amplitude "
+                 f"um 0-pk / pk-pk)",
+                 f"{'probe':>6} {'order':>5} {'peak 0-pk':>10} {'pk-pk':>8} {'at LP r/min':>12}"]
+        for name in self.probe_names():
+            for order in ORDERS:
+                b = self.bode(name, order)
+                k = int(np.argmax(b["amplitude_0pk"]))
+                if b["amplitude_0pk"][k] > 0:
+                    # A maximum at an end of the sweep is no resonance peak.
+                    edge = "  (end of range: no peak inside)" if k in (0, len(b["lp_rpm"]) - 1) \
+                        and len(b["lp_rpm"]) > 2 else ""
+                    lines.append(f"{name:>6} {order:>5} {b['amplitude_0pk'][k]:>10.2f} "
+                                 f"{b['amplitude_pkpk'][k]:>8.2f} {self.lp_rpm[k]:>12.1f}{edge}")
+        if len(lines) == 2:
+            lines.append("no response: every unbalance amount is zero")
+        return "\n".join(lines)
+
     def plot(self, path, channels: list[str] | None = None):
         from rig_nodes.model.plotting import plot_bode
         return plot_bode(self, path, channels)
@@ -146,7 +167,13 @@ def unbalance_response(system: RotorSystem, unbalances, lp_speeds, *,
         mats, basis = system.solver_matrices(), system.basis
         if basis is not None:
             f = basis.T @ f                       # generalised forces of the basis
-        rhs = (w[:, None] ** 2 * f[None, :])[..., None]
-        q = np.linalg.solve(dynamic_stiffness(mats, w, lp, hp), rhs)[..., 0]
+        n = mats.M.shape[0]
+        q = np.empty((len(lp), n), dtype=complex)
+        # In chunks: the stacked dynamic stiffness is 16 n² bytes per speed.
+        step = max(1, SOLVE_BYTES // (16 * n * n))
+        for a in range(0, len(lp), step):
+            s = slice(a, a + step)
+            rhs = (w[s, None] ** 2 * f[None, :])[..., None]
+            q[s] = np.linalg.solve(dynamic_stiffness(mats, w[s], lp[s], hp[s]), rhs)[..., 0]
         dof[order] = q if basis is None else q @ basis.T
     return UnbalanceResponse(system, unbalances, lp, np.asarray(hp, dtype=float), dof)

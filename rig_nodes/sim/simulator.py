@@ -17,15 +17,23 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rig_nodes.errors import ConfigError, RigError
 from rig_nodes.model.system import RotorSystem
 from rig_nodes.sim.basis import ModalBasis, Operators, modal_basis
-from rig_nodes.sim.config import SimConfig
+from rig_nodes.sim.config import MAX_ANGLE_PER_SAMPLE, SimConfig
 from rig_nodes.sim.kernel import advance
 from rig_nodes.sim.sensors import ProbeConditioning
 
 CHUNK = 4096   # samples per compiled-loop call
 SHAFT_CHANNELS = ("lp_angle", "lp_speed", "hp_angle", "hp_speed")
 SHAFT_UNITS = ("rad", "rad/s", "rad", "rad/s")
+# A probe displacement this large is a divergence, not a vibration: rotor-to-casing
+# clearances are millimetres. Checked once per block (a max over the block's outputs).
+MAX_PROBE_DISPLACEMENT_M = 1.0
+
+
+class SimulationDiverged(RigError):
+    """The outputs left the physical range: the run stops before they are published."""
 
 
 @dataclass
@@ -74,6 +82,7 @@ class Simulator:
             [ch.rotor or "LP" for ch in system.probe_channels],
             c.probe_gain, c.probe_noise_um_rms, c.probe_runout_um_0pk, c.seed)
         self.n_probe = len(system.probe_channels)
+        self.diverged = ""                                 # why the run stopped, if it did
 
     # ------------------------------------------------------------ state
     @property
@@ -92,7 +101,15 @@ class Simulator:
         """Speed setpoints, rad/s (validated upstream; non-finite values are refused here too)."""
         if not (math.isfinite(lp) and math.isfinite(hp)) or lp < 0 or hp < 0:
             raise ValueError(f"setpoint ({lp!r}, {hp!r}) rad/s: must be finite and >= 0")
+        self._check_speed(max(lp, hp))
         self.setpoint[:] = (lp, hp)
+
+    def _check_speed(self, omega: float) -> None:
+        if omega * self.dt > MAX_ANGLE_PER_SAMPLE:
+            raise ValueError(f"setpoint {omega:.6g} rad/s: at most "
+                             f"{MAX_ANGLE_PER_SAMPLE / self.dt:.6g} rad/s at "
+                             f"{self.config.sample_rate_hz:g} Hz ({MAX_ANGLE_PER_SAMPLE:g} rad "
+                             f"per sample)")
 
     def set_state(self, q: np.ndarray, qdot: np.ndarray | None = None) -> None:
         """Physical initial displacement (and velocity) of the kept modes."""
@@ -114,9 +131,14 @@ class Simulator:
             sp = np.ascontiguousarray(setpoints, dtype=float)
             if sp.shape != (n, 2) or not np.all(np.isfinite(sp)) or np.any(sp < 0):
                 raise ValueError("setpoints must be a finite, non-negative (n, 2) array in rad/s")
+            if n:
+                self._check_speed(float(sp.max()))
+        if self.diverged:
+            raise SimulationDiverged(self.diverged)
         out = np.empty((n, self.basis.c_out.shape[0]))
         shaft = np.empty((n, 4))
-        # At most one crossing per step per shaft (Ω Δt < 2π is checked at start-up).
+        # At most one crossing per step per shaft: Ω Δt <= MAX_ANGLE_PER_SAMPLE < 2π (checked
+        # on the setpoints here and on the initial speeds by sim_config).
         events = np.empty((2, n + 1))
         n_events = np.zeros(2, dtype=np.int64)
         first, t0, rebases, done = self.step, self.time, 0, 0
@@ -147,12 +169,32 @@ class Simulator:
         for r, name in enumerate(("lp", "hp")):
             keyphasor[name] = (int(self.revolutions[r]), events[r, :n_events[r]].copy())
             self.revolutions[r] += n_events[r]
-        probes_um = self.probes.condition(out[:, :self.n_probe] * 1e6, shaft[:, 0], shaft[:, 2])
+        displacement_um = out[:, :self.n_probe] * 1e6
+        self._check_bounded(displacement_um, t0)
+        probes_um = self.probes.condition(displacement_um, shaft[:, 0], shaft[:, 2])
         return SimBlock(t0=t0, dt=dt, first_sample=first, probes_um=probes_um,
                         forces_n=out[:, self.n_probe:], shaft=shaft, keyphasor=keyphasor,
                         rebases=rebases)
 
     # ------------------------------------------------------------ internals
+    def _check_bounded(self, displacement_um: np.ndarray, t0: float) -> None:
+        """Stop with the reason if a probe displacement in the block is beyond
+        MAX_PROBE_DISPLACEMENT_M or not finite (NaN fails the comparison too). The
+        bearing forces come from the same modal state, so a state gone non-finite shows
+        here as well; one max and one min over a contiguous block: ~1 % of its cost."""
+        limit = MAX_PROBE_DISPLACEMENT_M * 1e6
+        if not displacement_um.size or max(displacement_um.max(), -displacement_um.min()) <= limit:
+            return
+        bad = ~(np.abs(displacement_um) <= limit)
+        k, ch = np.unravel_index(int(np.argmax(bad)), bad.shape)    # the earliest sample
+        value = float(displacement_um[k, ch]) * 1e-6
+        what = f"probe {self.probe_names[ch]} = {value:.3g} m" + (
+            f", beyond {MAX_PROBE_DISPLACEMENT_M:g} m" if math.isfinite(value) else "")
+        self.diverged = (f"simulator: diverged at t = {t0 + k * self.dt:.4f} s: {what}; "
+                         f"stopped before publishing the block (the model or its settings "
+                         f"are unstable: check the rotor config and the simulator parameters)")
+        raise SimulationDiverged(self.diverged)
+
     def _basis(self) -> ModalBasis:
         # Centre the frozen gyroscopic matrix on the speeds ahead: up to one
         # tolerance towards the setpoint. The speed error of the basis then
@@ -160,8 +202,18 @@ class Simulator:
         # same worst case and cancelling its mean. At constant speed it is exact.
         reach = 0.9 * self.tol          # strictly inside the tolerance: no instant re-trigger
         ahead = self.omega + np.clip(self.setpoint - self.omega, -reach, reach)
-        return modal_basis(self.operators, float(ahead[0]), float(ahead[1]),
-                           self.config.modal_cutoff_hz)
+        basis = modal_basis(self.operators, float(ahead[0]), float(ahead[1]),
+                            self.config.modal_cutoff_hz)
+        # Kept modes are sampled: above Nyquist their samples would be aliases.
+        nyquist = 0.5 * self.config.sample_rate_hz
+        top = float(np.abs(basis.lam).max(initial=0.0)) / (2 * math.pi)
+        if top > nyquist:
+            raise ConfigError(
+                f"simulator.modal_cutoff_hz = {self.config.modal_cutoff_hz or 0:g}: keeps the "
+                f"{self.system.name} model's mode at {top:.6g} Hz, above the Nyquist frequency "
+                f"{nyquist:g} Hz of sample_rate_hz = {self.config.sample_rate_hz:g}; set "
+                f"modal_cutoff_hz between 1 and {nyquist:g} Hz or raise the sample rate")
+        return basis
 
     def _rebase(self) -> None:
         x = self.basis.physical_state(self.eta)

@@ -52,3 +52,23 @@ def test_unbalance_json_and_plots(capsys, tmp_path):
 def test_bad_arguments_exit_2_with_a_reason(capsys, argv, msg):
     assert main(argv) == 2
     assert msg in capsys.readouterr().err
+
+
+def test_unbalance_plot_without_json_prints_the_peak_table(capsys, tmp_path):
+    # Used to write the PNG and then fail: 'UnbalanceResponse' object has no attribute 'table'.
+    png = tmp_path / "bode.png"
+    assert main(["unbalance", "--plot", str(png), "--speeds", "400"]) == 0
+    out = capsys.readouterr().out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert out.startswith(f"plot: {png}\n") and "um 0-pk / pk-pk" in out
+    row = next(line.split() for line in out.splitlines() if line.split()[:2] == ["D4_x", "1xLP"])
+    # The HPT probe peaks at Table 1's first critical speed, 3528 r/min (20 r/min grid).
+    assert float(row[4]) == pytest.approx(3528.0, abs=20.0)
+    assert float(row[3]) == pytest.approx(2 * float(row[2]), abs=0.01)    # pk-pk = 2 x 0-pk
+
+
+def test_campbell_below_the_first_critical_says_so(capsys):
+    assert main(["campbell", "--lp-max", "2000", "--speeds", "40"]) == 0
+    out = capsys.readouterr().out
+    # 1xHP at 3000 r/min is 50 Hz, below the first mode (57.8 Hz): no crossing at all.
+    assert "no critical speed in range" in out and "reaches 50.0 Hz" in out

@@ -29,13 +29,13 @@ def broken(raw, path, value=None, delete=False):
 
 
 @pytest.mark.parametrize("path,value,expected", [
-    (("discs", "D1", "mass", "value"), -3.0, "discs.D1.mass.value = -3.0: must be a finite number > 0 (kg)"),
-    (("discs", "D3", "polar_inertia", "value"), 0.0, "discs.D3.polar_inertia.value = 0.0: must be a finite number > 0 (kg*m^2)"),
-    (("supports", "B3", "ky", "value"), math.nan, "supports.B3.ky.value = nan: must be a finite number > 0 (N/m)"),
-    (("supports", "B5", "cz", "value"), -1.0, "supports.B5.cz.value = -1.0: must be a finite number >= 0 (N*s/m)"),
+    (("discs", "D1", "mass", "value"), -3.0, "discs.D1.mass.value = -3.0: must be a finite number >= 0.001 and <= 10000 (kg)"),
+    (("discs", "D3", "polar_inertia", "value"), 0.0, "discs.D3.polar_inertia.value = 0.0: must be a finite number >= 1e-07 and <= 100000 (kg*m^2)"),
+    (("supports", "B3", "ky", "value"), math.nan, "supports.B3.ky.value = nan: must be a finite number >= 1000 and <= 1e+10 (N/m)"),
+    (("supports", "B5", "cz", "value"), -1.0, "supports.B5.cz.value = -1.0: must be a finite number >= 0 and <= 1e+06 (N*s/m)"),
     (("inter_shaft_bearing", "B4", "k_theta", "value"), "stiff", "inter_shaft_bearing.B4.k_theta.value = 'stiff'"),
     (("lpt_shaft", "EI", "unit"), "N*mm^2", "lpt_shaft.EI.unit = 'N*mm^2': must be 'N*m^2'"),
-    (("speed_ratio", "value"), math.inf, "speed_ratio.value = inf: must be a finite number > 0"),
+    (("speed_ratio", "value"), math.inf, "speed_ratio.value = inf: must be a finite number >= 0.1 and <= 10 (1)"),
     (("discs", "D2", "x", "value"), 1.3, "the LPT disc must lie strictly between the B2 plane"),
     (("coupling", "x_c2", "value"), 0.1, "coupling.x_c2.value = 0.1: must be greater than coupling.x_c1"),
     (("probes", 0, "disc"), "D7", "probes[0].disc = 'D7': must be one of D1, D2, D3, D4"),
