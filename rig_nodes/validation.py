@@ -83,9 +83,13 @@ def number(where: str, value: Any, *, low: float | None = None, high: float | No
     allowed = _range_text(low, high, low_open, high_open, unit, integer)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise fail(where, value, allowed)
-    if integer and not float(value).is_integer():
+    try:
+        as_float = float(value)
+    except OverflowError:        # an int beyond any float (YAML reads 10**400 exactly)
+        raise fail(where, f"{str(value)[:12]}... ({len(str(value))} digits)", allowed) from None
+    if integer and not as_float.is_integer():
         raise fail(where, value, allowed)
-    if not math.isfinite(value):
+    if not math.isfinite(as_float):
         raise fail(where, value, allowed)
     if low is not None and (value < low or (low_open and value == low)):
         raise fail(where, value, allowed)

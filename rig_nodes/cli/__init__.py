@@ -38,6 +38,12 @@ def main(argv=None) -> int:
     except RigError as exc:
         print(f"rig {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # `rig ... | head` closed the pipe: not an error of the rig. Point stdout at
+        # /dev/null so the interpreter's final flush does not complain either.
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141          # 128 + SIGPIPE, what a shell reports for the same
 
 
 if __name__ == "__main__":

@@ -356,7 +356,11 @@ def main(argv=None) -> int:
         executor.add_node(node)
         spinner = threading.Thread(target=spin_quietly, args=(executor,), daemon=True)
         spinner.start()
-        run(node)
+        try:
+            run(node)
+        except RigError as exc:     # e.g. SimulationDiverged: nothing absurd is published
+            node.get_logger().error(f"stopped: {exc}")
+            return 1
         return 0
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
