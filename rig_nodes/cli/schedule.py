@@ -1,17 +1,24 @@
 """`rig schedule FILE|NAME`: run a speed schedule on the speed node.
 
 NAME is a schedule under config/schedules on the node's side; FILE (a path to
-a .yaml) is checked here and sent inline.  Prints the node's progress
-feedback; Ctrl-C cancels the run (the setpoints hold where they are).
+a .yaml) is checked here and its text sent inline, read by the same reader
+as the node's (rig_nodes/schedule/text.py), so both give the same verdict.
+Prints the node's progress feedback; Ctrl-C cancels the run (the setpoints
+hold where they are) and exits 130 with one line.
 """
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from rig_nodes.cli.speed import (Interrupted, add_ros_arguments, check_timeout, no_node_message,
                                  ros_session)
 from rig_nodes.errors import RigError
+
+#: How long the node may take to show up before `rig schedule` says it is waiting, s.
+QUIET_WAIT_S = 2.0
+EXIT_INTERRUPTED = 130
 
 
 def register(subparsers) -> None:
@@ -27,23 +34,55 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def goal_fields(spec: str) -> tuple[str, str, str]:
-    """(name, yaml, label) of the goal.  A file is validated here and sent inline
-    (with its name, so the state shows it); a name is checked for form here and
-    resolved by the node in its schedules directory."""
-    import yaml as pyyaml
+def is_file_spec(spec: str) -> bool:
+    return spec.endswith((".yaml", ".yml")) or "/" in spec
 
-    from rig_nodes.schedule import check_schedule_name, load_schedule_file
-    if spec.endswith((".yaml", ".yml")) or "/" in spec:
+
+def goal_fields(spec: str) -> tuple[str, str, str]:
+    """(name, yaml, label) of the goal.  A file is checked here and its own text sent
+    inline (with its name added if it has none, so the state shows it); a name is
+    checked for form here and resolved by the node in its schedules directory."""
+    from rig_nodes.schedule import check_schedule_name, parse_schedule
+    from rig_nodes.schedule.text import read_schedule_file
+    if is_file_spec(spec):
         path = Path(spec)
-        schedule = load_schedule_file(path)          # raises ConfigError with the reason
-        data = pyyaml.safe_load(path.read_text())
-        data.setdefault("name", schedule.name)
-        return "", pyyaml.safe_dump(data, sort_keys=False), schedule.name
+        text = read_schedule_file(path)
+        schedule = parse_schedule(text, path.stem, f"schedule file {str(path)!r}")
+        return "", with_name(text, schedule.name), schedule.name
     return check_schedule_name(spec), "", spec
 
 
+def with_name(text: str, name: str) -> str:
+    """`text` with `name: NAME` as its first line if it has no name key and that keeps
+    it the same schedule (a block mapping); else `text` unchanged."""
+    from rig_nodes.errors import ConfigError
+    from rig_nodes.schedule.bounds import MAX_NAME_CHARS
+    from rig_nodes.schedule.text import schedule_data
+    data = schedule_data(text, "")
+    if "name" in data or not name or len(name) > MAX_NAME_CHARS or not name.isprintable():
+        return text
+    candidate = f"name: {json.dumps(name)}\n{text}"     # a JSON string is a YAML scalar
+    try:
+        labelled = schedule_data(candidate, "")
+    except ConfigError:                                 # flow style, '---', directives
+        return text
+    return candidate if labelled == {**data, "name": name} else text
+
+
 def run(args) -> int:
+    """Ctrl-C anywhere (imports, start-up, waiting, running) ends in one line, exit 130."""
+    sent: list = []                               # the goal, once it is on its way
+    try:
+        return _run(args, sent)
+    except KeyboardInterrupt:
+        # before the session's handler is in place, or a second Ctrl-C while canceling
+        print("rig schedule: interrupted again before the cancel was confirmed; check "
+              "/rig/schedule_state" if sent else "rig schedule: interrupted, nothing sent",
+              flush=True)
+        return EXIT_INTERRUPTED
+
+
+def _run(args, on_the_way: list) -> int:
     timeout = check_timeout(args.timeout)
     if args.check:
         return check_only(args.schedule)
@@ -54,15 +93,25 @@ def run(args) -> int:
         from rig_interfaces.action import RunSchedule
         client = ActionClient(session.node, RunSchedule, f"{ns}/run_schedule")
         try:
-            ready = session.spin_until(client.server_is_ready, timeout)
+            ready = session.spin_until(client.server_is_ready, min(QUIET_WAIT_S, timeout))
+            if not ready:
+                print(f"rig schedule: waiting for the speed node (action {ns}/run_schedule, "
+                      f"up to {timeout:g} s)", flush=True)
+                ready = session.spin_until(client.server_is_ready, timeout)
         except Interrupted:
-            print("rig schedule: interrupted, nothing sent")
-            return 130
+            print("rig schedule: interrupted, nothing sent", flush=True)
+            return EXIT_INTERRUPTED
         if not ready:
             raise RigError(no_node_message(args.namespace, timeout,
                                            f"action server {ns}/run_schedule"))
+        quiet = []                                # set once Ctrl-C: no more progress lines
+
+        def on_feedback(msg) -> None:
+            if not quiet:
+                print_feedback(msg.feedback)
         sent = client.send_goal_async(RunSchedule.Goal(name=name, yaml=text),
-                                      feedback_callback=lambda fb: print_feedback(fb.feedback))
+                                      feedback_callback=on_feedback)
+        on_the_way.append(sent)
         try:
             if not session.spin_until(sent.done, timeout):
                 raise RigError(f"schedule {label!r}: the speed node did not answer the goal "
@@ -73,28 +122,29 @@ def run(args) -> int:
             result = sent.result().get_result_async()
             session.spin_until(result.done, None)
         except Interrupted:
-            result = cancel(session, sent, timeout)
-            if result is None:
-                return 1
+            quiet.append(True)
+            print(f"rig schedule: interrupted: {cancel(session, sent, timeout)}", flush=True)
+            return EXIT_INTERRUPTED
         outcome = result.result().result
         print(f"{'done' if outcome.success else 'failed'}: {outcome.message} "
               f"({outcome.duration_s:.1f} s)")
         return 0 if outcome.success else 1
 
 
-def cancel(session, sent, timeout: float):
-    """Cancel the goal after Ctrl-C; returns the result future (None if no goal ran)."""
-    print("rig schedule: Ctrl-C, canceling (setpoints hold where they are)", flush=True)
-    if not session.spin_until(sent.done, timeout, interruptible=False) or \
-            not sent.result().accepted:
-        return None
+def cancel(session, sent, timeout: float) -> str:
+    """Cancel the goal after Ctrl-C; what became of it, in a few words."""
+    if not session.spin_until(sent.done, timeout, interruptible=False):
+        return (f"the goal was sent but the speed node did not answer within {timeout:g} s; "
+                "check /rig/schedule_state")
     handle = sent.result()
+    if not handle.accepted:
+        return "the goal was not accepted, nothing runs"
     result = handle.get_result_async()
-    done = handle.cancel_goal_async()
-    session.spin_until(done.done, timeout, interruptible=False)
+    handle.cancel_goal_async()
     if not session.spin_until(result.done, timeout, interruptible=False):
-        raise RigError("the speed node did not confirm the cancel")
-    return result
+        return (f"cancel sent, but the speed node did not confirm it within {timeout:g} s; "
+                "check /rig/schedule_state")
+    return result.result().result.message
 
 
 def print_feedback(fb) -> None:
@@ -103,7 +153,8 @@ def print_feedback(fb) -> None:
 
 
 def check_only(spec: str) -> int:
-    from rig_nodes.schedule import check_schedule, load_limits, load_schedule
+    """The verdict the node would give (same reader, same limits file by default)."""
+    from rig_nodes.schedule import IndependentHp, check_schedule, load_limits, load_schedule
     schedule = load_schedule(spec)
     check_schedule(schedule, load_limits())
     lp0, hp0 = schedule.start_rpm
@@ -111,7 +162,6 @@ def check_only(spec: str) -> int:
     print(f"{schedule.label}: OK against the speed limits, {schedule.duration:g} s, "
           f"LP {lp0:g} -> {lp1:g} r/min, HP {hp0:g} -> {hp1:g} r/min "
           f"({schedule.hp_rule.describe()})")
-    from rig_nodes.schedule import IndependentHp
     tracks = [schedule.lp] + ([schedule.hp] if isinstance(schedule.hp_rule, IndependentHp) else [])
     for track in tracks:
         for seg in track.segments:

@@ -6,6 +6,8 @@ Publishes (names relative to the node namespace, ``/rig`` by default):
                    use_sim_time:=true)
   schedule_state   rig_interfaces/ScheduleState, on every change and at
                    state_rate_hz of wall time
+  /diagnostics     diagnostic_msgs/DiagnosticArray, every diagnostics_period_s of wall
+                   time: command and goal counts, state, setpoints
 Takes:
   speed_command    std_msgs/Float64MultiArray, data [lp] | [lp, hp] | [lp, hp, rate]
                    in r/min and r/min/s (rig_nodes/schedule/command.py)
@@ -16,6 +18,18 @@ All decisions are made by rig_nodes.schedule.SpeedController; this module
 only moves messages.  Bad requests are logged (one line) and reported on
 schedule_state; the node keeps publishing the last valid setpoint.
 
+Command floods: the node, not DDS, decides what is dropped.  The subscription
+keeps every sample (KEEP_ALL, reliable: a full reader holds the writer back
+instead of overwriting), each wake-up drains what is queued, and at most
+max_command_rate_hz commands per second are evaluated; a newer command
+replaces one still waiting (rig_nodes/schedule/gate.py), so the last command
+of a flood is the one in effect.  Every command is counted (received =
+accepted + rejected + dropped + waiting), and what the middleware reports
+lost (a writer that overwrote samples the node had not taken yet) too; the
+counts are on /diagnostics and, once anything was dropped or lost, at the
+end of every schedule_state message.  Inputs are bounded before any work
+(rig_nodes/schedule/bounds.py): a goal's YAML to 64 KiB, refused unparsed.
+
 Run: python -m rig_nodes.nodes.speed_command [--ros-args --params-file config/speed_node.yaml]
 """
 
@@ -24,18 +38,25 @@ from __future__ import annotations
 import sys
 import threading
 import time
+from dataclasses import asdict
 
 from rig_nodes.ros_env import ensure_ros_environment
 
 ensure_ros_environment()
 
 import rclpy  # noqa: E402  (the environment must be complete before rclpy loads)
+import rclpy.logging  # noqa: E402
 from rclpy.action import ActionServer, CancelResponse, GoalResponse  # noqa: E402
 from rclpy.callback_groups import ReentrantCallbackGroup  # noqa: E402
 from rclpy.clock import Clock, ClockType  # noqa: E402
+from rclpy.event_handler import SubscriptionEventCallbacks  # noqa: E402
+from rclpy.exceptions import ParameterException  # noqa: E402
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor  # noqa: E402
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy  # noqa: E402
 from rclpy.node import Node  # noqa: E402
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from rcl_interfaces.msg import ParameterDescriptor  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
 from rig_interfaces.action import RunSchedule  # noqa: E402
 from rig_interfaces.msg import ScheduleState  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
@@ -46,8 +67,10 @@ from rig_nodes.errors import RigError  # noqa: E402
 from rig_nodes.paths import SCHEDULES_DIR  # noqa: E402
 from rig_nodes.schedule import (ABORTED, DONE, ControllerState, Outcome,  # noqa: E402
                                 SpeedController, load_limits)
+from rig_nodes.schedule.bounds import MAX_NAME_CHARS, bounded  # noqa: E402
+from rig_nodes.schedule.gate import CommandGate  # noqa: E402
 from rig_nodes.nodes.readiness import Readiness  # noqa: E402
-from rig_nodes.validation import fail, number  # noqa: E402
+from rig_nodes.nodes.speed_params import PARAMETERS, parse_params  # noqa: E402
 
 NODE_NAME = "speed_command"
 DEFAULT_NAMESPACE = "rig"
@@ -57,17 +80,15 @@ COMMAND_TOPIC = "speed_command"
 ACTION_NAME = "run_schedule"
 PAUSE_SERVICE, RESUME_SERVICE, ABORT_SERVICE = ("schedule/pause", "schedule/resume",
                                                 "schedule/abort")
-PARAMETERS = {
-    "publish_rate_hz": 100.0,
-    "state_rate_hz": 2.0,
-    "feedback_rate_hz": 2.0,
-    "default_rate_rpm_s": 100.0,
-    "hp_ratio": 1.5,
-    "limits_file": "",
-    "schedules_dir": "",
-}
 #: How often a running goal checks its run (wall time); only bounds latency.
 _GOAL_POLL_S = 0.02
+#: Commands taken per wake-up before timers and services get their turn.
+DRAIN_LIMIT = 1000
+#: Diagnostics stay WARN this long (wall) after a command was dropped or lost, s.
+WARN_HOLD_S = 10.0
+#: Every command sample is kept until the node takes it (see the module docstring).
+COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE)
 
 
 class SpeedCommandNode(Node):
@@ -75,24 +96,25 @@ class SpeedCommandNode(Node):
         kwargs.setdefault("namespace", DEFAULT_NAMESPACE)
         super().__init__(NODE_NAME, **kwargs)
         # Dynamic typing so that `-p hp_ratio:=2` (an integer) is not a type error;
-        # the values are validated below with messages naming the parameter.
-        p = {name: self.declare_parameter(
-                 name, default, ParameterDescriptor(dynamic_typing=True)).value
-             for name, default in PARAMETERS.items()}
-        for name in ("limits_file", "schedules_dir"):
-            if not isinstance(p[name], str):
-                raise fail(name, p[name], "must be a path (string); \"\" for the default")
-        rate = number("publish_rate_hz", p["publish_rate_hz"], low=1.0, high=1000.0, unit="Hz")
-        state_rate = number("state_rate_hz", p["state_rate_hz"], low=0.1, high=100.0, unit="Hz")
-        self._feedback_period = 1.0 / number("feedback_rate_hz", p["feedback_rate_hz"],
-                                             low=0.1, high=100.0, unit="Hz")
+        # parse_params checks each value against its bound, naming the parameter.
+        p = parse_params({name: self.declare_parameter(
+                              name, default, ParameterDescriptor(
+                                  dynamic_typing=True, description=meaning)).value
+                          for name, (default, meaning) in PARAMETERS.items()})
+        self.params = p
+        rate = p.publish_rate_hz
+        self._feedback_period = 1.0 / p.feedback_rate_hz
         self.controller = SpeedController(
-            load_limits(p["limits_file"] or None),
-            default_rate_rpm_s=p["default_rate_rpm_s"], hp_ratio=p["hp_ratio"],
-            schedules_dir=p["schedules_dir"] or SCHEDULES_DIR)
+            load_limits(p.limits_file or None),
+            default_rate_rpm_s=p.default_rate_rpm_s, hp_ratio=p.hp_ratio,
+            schedules_dir=p.schedules_dir or SCHEDULES_DIR)
+        self.gate = CommandGate(p.max_command_rate_hz)
+        self.goals = {"received": 0, "started": 0, "rejected": 0}
         self._lock = threading.Lock()
         self._last_published: tuple | None = None
         self._epoch_ns: int | None = None
+        self._reported = (0, 0)              # (dropped, lost) at the last diagnostics
+        self._last_loss_wall: float | None = None
 
         self._setpoint_pub = self.create_publisher(JointState, SETPOINT_TOPIC, 10)
         self._state_pub = self.create_publisher(ScheduleState, STATE_TOPIC, 10)
@@ -104,7 +126,16 @@ class SpeedCommandNode(Node):
             self.resolve_topic_name(SETPOINT_TOPIC): self._setpoint_pub,
             self.resolve_topic_name(STATE_TOPIC): self._state_pub})
         self.readiness.announce_when_matched()
-        self.create_subscription(Float64MultiArray, COMMAND_TOPIC, self._on_command, 10)
+        self._command_sub = self.create_subscription(
+            Float64MultiArray, COMMAND_TOPIC, self._on_command, COMMAND_QOS,
+            event_callbacks=SubscriptionEventCallbacks(
+                message_lost=lambda info: self.gate.lost(info.total_count_change)))
+        # A command that had to wait is evaluated by this timer once the gate opens
+        # (always running: cancelling a timer that an executor thread has already
+        # picked makes rclpy fail that call).
+        self.create_timer(self.gate.interval_s, self._evaluate_due,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         for name, handler in ((PAUSE_SERVICE, self.controller.pause),
                               (RESUME_SERVICE, self.controller.resume),
                               (ABORT_SERVICE, self.controller.abort)):
@@ -119,12 +150,14 @@ class SpeedCommandNode(Node):
         # Setpoints on the node clock (sim time when use_sim_time); the state
         # heartbeat on wall time, so it still beats while the simulation is paused.
         self.create_timer(1.0 / rate, self._tick)
-        self.create_timer(1.0 / state_rate, self._heartbeat,
+        self.create_timer(1.0 / p.state_rate_hz, self._heartbeat,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(p.diagnostics_period_s, self._diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
             f"ready: {self.resolve_topic_name(SETPOINT_TOPIC)} at {rate:g} Hz, commands on "
-            f"{self.resolve_topic_name(COMMAND_TOPIC)}, schedules from "
-            f"{self.controller.schedules_dir}")
+            f"{self.resolve_topic_name(COMMAND_TOPIC)} (at most {p.max_command_rate_hz:g} "
+            f"per second evaluated), schedules from {self.controller.schedules_dir}")
 
     # --- time and publishing --------------------------------------------------------
     def _seconds(self, stamp) -> float:
@@ -171,9 +204,50 @@ class SpeedCommandNode(Node):
         msg.elapsed_s = float(state.elapsed_s)
         msg.lp_setpoint_rpm = float(state.lp_setpoint_rpm)
         msg.hp_setpoint_rpm = float(state.hp_setpoint_rpm)
-        msg.message = state.message
+        msg.message = bounded(state.message + self._flow_note())
         self._last_published = self._key(state)
         self._state_pub.publish(msg)
+
+    def _flow_note(self) -> str:
+        """The command counts, on schedule_state once anything was dropped or lost."""
+        c = self.gate.counts
+        if not (c.dropped or c.lost):
+            return ""
+        return f" [{c.summary(self.gate.max_rate_hz, self.gate.pending)}]"
+
+    def _diagnostics(self) -> None:
+        """/diagnostics: the counts, WARN while drops or losses are recent; a log line
+        for new ones (at most one per period, however large the flood)."""
+        c, now = self.gate.counts, time.monotonic()
+        new_dropped, new_lost = c.dropped - self._reported[0], c.lost - self._reported[1]
+        self._reported = (c.dropped, c.lost)
+        summary = c.summary(self.gate.max_rate_hz, self.gate.pending)
+        if new_dropped or new_lost:
+            self._last_loss_wall = now
+            self.get_logger().warning(
+                f"speed commands: {new_dropped} dropped, {new_lost} lost in the last "
+                f"{self.params.diagnostics_period_s:g} s; {summary}")
+        with self._lock:
+            state = self.controller.state()
+        recent = self._last_loss_wall is not None and now - self._last_loss_wall < WARN_HOLD_S
+        values = {f"commands_{k}": str(n) for k, n in asdict(c).items()}
+        values.update({
+            "commands_waiting": str(self.gate.pending),
+            "max_command_rate_hz": f"{self.gate.max_rate_hz:g}",
+            **{f"goals_{k}": str(n) for k, n in self.goals.items()},
+            "state": state.state, "schedule": state.schedule,
+            "lp_setpoint_rpm": f"{state.lp_setpoint_rpm:.6g}",
+            "hp_setpoint_rpm": f"{state.hp_setpoint_rpm:.6g}",
+            "message": bounded(state.message, 200)})
+        status = DiagnosticStatus(
+            level=DiagnosticStatus.WARN if recent else DiagnosticStatus.OK,
+            name=f"{self.get_namespace().rstrip('/')}/{self.get_name()}",
+            hardware_id="virtual_rig",
+            message=summary if recent else f"{state.state}; {summary}",
+            values=[KeyValue(key=k, value=v) for k, v in values.items()])
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self._diag_pub.publish(msg)
 
     def _report(self, out: Outcome) -> None:
         """One log line per request, and the resulting state on schedule_state now."""
@@ -186,12 +260,30 @@ class SpeedCommandNode(Node):
 
     # --- requests -------------------------------------------------------------------
     def _on_command(self, msg: Float64MultiArray) -> None:
+        """Take this command and everything queued behind it, then evaluate the newest
+        if the gate is open (one wake-up per burst, not per message)."""
+        self.gate.offer(msg.data)
+        sub = self._command_sub
+        for _ in range(DRAIN_LIMIT):
+            with sub.handle:
+                taken = sub.handle.take_message(Float64MultiArray, False)
+            if taken is None:
+                break
+            self.gate.offer(taken[0].data)
+        self._evaluate_due()
+
+    def _evaluate_due(self) -> None:
+        data = self.gate.take_due(time.monotonic())
+        if data is None:
+            return
         try:
             with self._lock:
-                out = self.controller.command(list(msg.data), self._now())
+                out = self.controller.command(data, self._now())
         except Exception as exc:  # a defect must not stop the setpoint stream
-            self.get_logger().error(f"speed command {list(msg.data)}: internal error: {exc!r}")
+            self.gate.settled(False)
+            self.get_logger().error(f"speed command: internal error: {exc!r}")
             return
+        self.gate.settled(out.accepted)
         self._report(out)
 
     def _trigger(self, handler):
@@ -210,13 +302,17 @@ class SpeedCommandNode(Node):
 
     def _execute(self, goal_handle):
         goal = goal_handle.request
+        # Reading and checking (up to 64 KiB of YAML) needs no lock: the setpoints
+        # keep flowing meanwhile.
+        loaded = (self.controller.load_named(goal.name) if goal.name else
+                  self.controller.load_yaml(goal.yaml))
+        # rclpy keeps the request for result_timeout (15 min): not its text.
+        goal.name, goal.yaml = goal.name[:MAX_NAME_CHARS], ""
         with self._lock:
-            now = self._now()
-            if goal.name:
-                out = self.controller.run_named(goal.name, now)
-            else:
-                out = self.controller.run_yaml(goal.yaml, now)
+            out = self.controller.start(loaded, self._now())
             run = self.controller.run
+            self.goals["received"] += 1
+            self.goals["started" if out.accepted else "rejected"] += 1
         self._report(out)
         if not out.accepted:
             goal_handle.abort()
@@ -252,13 +348,29 @@ class SpeedCommandNode(Node):
         return result
 
 
+def _start_error(exc: Exception) -> str:
+    """One line for a bad start (rcl's messages go on with C source locations)."""
+    text = str(exc)
+    if isinstance(exc, _rclpy.RCLError):
+        text = text.split(", at /")[0]
+    return bounded(" ".join(text.split()))
+
+
 def main(argv=None) -> int:
-    rclpy.init(args=argv if argv is not None else sys.argv)
+    # rcl logs its own line before raising; the one line below says it all
+    rclpy.logging.set_logger_level("rcl", rclpy.logging.LoggingSeverity.FATAL)
+    try:
+        rclpy.init(args=argv if argv is not None else sys.argv)
+    except _rclpy.RCLError as exc:               # malformed --ros-args, missing params file
+        print(f"{NODE_NAME}: error: {_start_error(exc)}", file=sys.stderr)
+        return 2
+    finally:
+        rclpy.logging.set_logger_level("rcl", rclpy.logging.LoggingSeverity.UNSET)
     try:
         try:
             node = SpeedCommandNode()
-        except RigError as exc:
-            print(f"{NODE_NAME}: error: {exc}", file=sys.stderr)
+        except (RigError, ParameterException, _rclpy.RCLError) as exc:
+            print(f"{NODE_NAME}: error: {_start_error(exc)}", file=sys.stderr)
             return 2
         executor = MultiThreadedExecutor(num_threads=4)
         executor.add_node(node)

@@ -7,6 +7,9 @@
 Both shafts ramp from the current setpoint and arrive together: LP moves at
 the rate (the node's default rate if none is given) and HP in step; if LP
 does not change, HP moves at the rate.
+
+An array of more than 3 values is refused unread (only its length is looked
+at) and named by its first values and its length.
 """
 
 from __future__ import annotations
@@ -18,6 +21,8 @@ from rig_nodes.errors import RigError
 from rig_nodes.validation import non_negative, positive
 
 _FIELDS = ("lp", "hp", "rate")
+#: Values of a command array; longer arrays are refused.
+MAX_COMMAND_VALUES = len(_FIELDS)
 
 
 @dataclass(frozen=True)
@@ -32,16 +37,22 @@ class SpeedCommand:
 
 
 def command_tag(data: Sequence[float]) -> str:
-    """How a command is named in acknowledgements (`rig speed` matches on this)."""
-    return "speed command [" + ", ".join(f"{float(v):g}" for v in data) + "]"
+    """How a command is named in acknowledgements (`rig speed` matches on this).
+
+    Bounded: a longer array than a command can be is named by its first values.
+    """
+    shown = ", ".join(f"{float(v):g}" for v in data[:MAX_COMMAND_VALUES])
+    if len(data) > MAX_COMMAND_VALUES:
+        shown += f", ... ({len(data)} values)"
+    return f"speed command [{shown}]"
 
 
 def parse_command(data: Sequence[float]) -> SpeedCommand:
     """Validate a command array; errors name the element, its value and the rule."""
-    values = list(data)
-    if not 1 <= len(values) <= 3:
-        raise RigError(f"data has {len(values)} elements: expected [lp r/min], [lp, hp] or "
+    if not 1 <= len(data) <= MAX_COMMAND_VALUES:
+        raise RigError(f"data has {len(data)} elements: expected [lp r/min], [lp, hp] or "
                        "[lp, hp, rate r/min/s]")
+    values = list(data)
     lp = non_negative("data[0] (lp)", values[0], "r/min")
     hp = non_negative("data[1] (hp)", values[1], "r/min") if len(values) > 1 else None
     rate = positive("data[2] (rate)", values[2], "r/min/s") if len(values) > 2 else None

@@ -3,7 +3,9 @@ pause/resume/abort, and the state reported on /rig/schedule_state.
 
 Every request returns an `Outcome` (accepted or not, one-line message, the
 state to publish now); nothing raises to the caller, and a rejected request
-leaves the setpoint where it was.
+leaves the setpoint where it was.  Requests are bounded before any work
+(rig_nodes/schedule/bounds.py) and messages never quote more than an excerpt
+of the input.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from pathlib import Path
 
 from rig_nodes.errors import RigError
 from rig_nodes.paths import SCHEDULES_DIR
+from rig_nodes.schedule.bounds import MAX_NAME_CHARS, bounded, clip, excerpt
 from rig_nodes.schedule.command import command_tag, parse_command
 from rig_nodes.schedule.limits import SpeedLimits, check_schedule
 from rig_nodes.schedule.loader import load_schedule_file, parse_schedule, resolve_schedule_path
@@ -46,6 +49,17 @@ class Outcome:
     accepted: bool
     message: str
     state: ControllerState
+
+
+@dataclass(frozen=True)
+class LoadedGoal:
+    """A schedule read for a goal, or why it could not be (no controller state involved,
+    so the node reads and checks a goal without holding up the setpoints)."""
+
+    name: str                       # for ScheduleState.schedule
+    what: str                       # how messages name it
+    schedule: Schedule | None
+    error: str = ""
 
 
 class SpeedController:
@@ -122,12 +136,24 @@ class SpeedController:
 
     def run_named(self, name: str, now: float) -> Outcome:
         """A schedule from the schedules directory, by plain name (never a path)."""
-        return self._run_loaded(
-            lambda: load_schedule_file(resolve_schedule_path(name, self.schedules_dir)),
-            name, f"schedule {name!r}", now)
+        return self.start(self.load_named(name), now)
 
     def run_yaml(self, text: str, now: float) -> Outcome:
-        return self._run_loaded(lambda: parse_schedule(text), "", "inline schedule", now)
+        return self.start(self.load_yaml(text), now)
+
+    def load_named(self, name: str) -> LoadedGoal:
+        return _load(lambda: load_schedule_file(resolve_schedule_path(name, self.schedules_dir)),
+                     _state_name(name), f"schedule {clip(name)!r}")
+
+    def load_yaml(self, text: str) -> LoadedGoal:
+        return _load(lambda: parse_schedule(text), "", "inline schedule")
+
+    def start(self, goal: LoadedGoal, now: float) -> Outcome:
+        """Run a loaded goal (see run_schedule), or reject it with the reason."""
+        if goal.schedule is None:
+            self.update(now)
+            return self._reject(goal.name, f"{goal.what}: rejected: {goal.error}")
+        return self.run_schedule(goal.schedule, now)
 
     def run_schedule(self, schedule: Schedule, now: float) -> Outcome:
         """Start `schedule`; if the setpoint is elsewhere, first ramp to its start
@@ -196,14 +222,6 @@ class SpeedController:
         return self._accept()
 
     # --- helpers ------------------------------------------------------------------
-    def _run_loaded(self, load, name: str, what: str, now: float) -> Outcome:
-        try:
-            schedule = load()
-        except RigError as exc:
-            self.update(now)
-            return self._reject(name, f"{what}: rejected: {exc}")
-        return self.run_schedule(schedule, now)
-
     def _refuse_if_schedule_active(self, what: str) -> None:
         r = self._run
         if r is not None and r.active and r.schedule.name != COMMAND:
@@ -236,6 +254,7 @@ class SpeedController:
     def _reject(self, name: str, message: str) -> Outcome:
         """Record a rejection; while a run is active its state stays, the event is
         still returned for publishing."""
+        message = bounded(message)
         if self._run is not None and self._run.active:
             return self._reject_event(message, name)
         self._rejected = (name, message)
@@ -247,3 +266,17 @@ class SpeedController:
                                 now.progress, now.elapsed_s, now.lp_setpoint_rpm,
                                 now.hp_setpoint_rpm, message)
         return Outcome(False, message, event)
+
+
+def _state_name(name) -> str:
+    """What ScheduleState.schedule shows for a requested name: the name, or an excerpt."""
+    if isinstance(name, str) and len(name) <= MAX_NAME_CHARS:
+        return name
+    return excerpt(name, MAX_NAME_CHARS)
+
+
+def _load(load, name: str, what: str) -> LoadedGoal:
+    try:
+        return LoadedGoal(name, what, load())
+    except RigError as exc:
+        return LoadedGoal(name, what, None, str(exc))

@@ -11,6 +11,7 @@ from __future__ import annotations
 import bisect
 
 from rig_nodes.errors import ConfigError
+from rig_nodes.schedule.bounds import MAX_PIECES
 from rig_nodes.schedule.track import Segment, Track
 from rig_nodes.schedule.units import RAD_S_PER_RPM
 
@@ -95,7 +96,14 @@ class TableLock:
         times, rpm, pieces = [lp.times[0]], [self.hp_rpm_of(lp.rpm[0])], []
         for k in range(len(lp.times) - 1):
             t0, t1, n0, n1 = lp.times[k], lp.times[k + 1], lp.rpm[k], lp.rpm[k + 1]
-            inner = [x for x in self.lp_rpm if min(n0, n1) < x < max(n0, n1)]
+            # table points strictly between n0 and n1 (the table is sorted)
+            inner = list(self.lp_rpm[bisect.bisect_right(self.lp_rpm, min(n0, n1)):
+                                     bisect.bisect_left(self.lp_rpm, max(n0, n1))])
+            if len(pieces) + len(inner) + 1 > MAX_PIECES:
+                # each LP piece can cross many table points: bounded like any track
+                raise ConfigError(f"{where}.table: the HP track would have more than "
+                                  f"{MAX_PIECES} linear pieces (every LP piece gets one per "
+                                  f"table point it crosses); at most {MAX_PIECES}")
             inner.sort(reverse=n1 < n0)
             for x in inner:
                 times.append(t0 + (x - n0) / (n1 - n0) * (t1 - t0))

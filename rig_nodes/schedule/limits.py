@@ -13,9 +13,10 @@ from pathlib import Path
 
 from rig_nodes.errors import ConfigError
 from rig_nodes.paths import CONFIG_DIR
+from rig_nodes.schedule.fields import check_keys, fail, items, non_negative, number, positive
 from rig_nodes.schedule.schedule import Schedule
+from rig_nodes.schedule.text import read_schedule_file, schedule_data
 from rig_nodes.schedule.track import Track
-from rig_nodes.validation import check_keys, fail, load_yaml, non_negative, number, positive
 
 DEFAULT_LIMITS_FILE = CONFIG_DIR / "speed_limits.yaml"
 
@@ -60,8 +61,8 @@ def rotor_limits_from_mapping(where: str, data) -> RotorLimits:
                       low=0.0, high=max_acc, unit="r/min/s; a band must be crossable within "
                       "max_acceleration_rpm_s")
     raw_bands = data.get("forbidden_bands_rpm", []) or []
-    if not isinstance(raw_bands, list):
-        raise fail(f"{where}.forbidden_bands_rpm", raw_bands, "must be a list of [lo, hi] (r/min)")
+    if raw_bands:
+        items(f"{where}.forbidden_bands_rpm", raw_bands, "of [lo, hi] (r/min)")
     bands = []
     for i, band in enumerate(raw_bands):
         at = f"{where}.forbidden_bands_rpm[{i}]"
@@ -81,9 +82,14 @@ def limits_from_mapping(data, source: str = "speed_limits") -> SpeedLimits:
 
 
 def load_limits(path: str | Path | None = None) -> SpeedLimits:
-    """Read `config/speed_limits.yaml` (or `path`); errors name file and field."""
+    """Read `config/speed_limits.yaml` (or `path`); errors name file and field.
+
+    Read like a schedule (bounded, never quoting a file that is not one back).
+    """
     path = Path(path) if path else DEFAULT_LIMITS_FILE
-    data = load_yaml(path, "speed limits")
+    noun = "a speed limits file"
+    data = schedule_data(read_schedule_file(path, "speed limits file", noun),
+                         f"speed limits file {str(path)!r}", noun)
     try:
         return limits_from_mapping(data, str(path))
     except ConfigError as exc:

@@ -21,6 +21,9 @@ Schema (speeds r/min, rates r/min/s, times s)::
       {kind: sequence, segments: [...], repeat: n}  repeat optional (default 1)
 
 Segments join continuously: each starts at the speed the previous one ended.
+Every size is bounded (rig_nodes/schedule/bounds.py): the text, each list,
+the nesting of sequences, the expanded number of segments and linear pieces,
+and the total duration.
 """
 
 from __future__ import annotations
@@ -28,15 +31,16 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-import yaml
-
 from rig_nodes.errors import ConfigError
 from rig_nodes.paths import SCHEDULES_DIR
+from rig_nodes.schedule.bounds import (MAX_DESCRIPTION_CHARS, MAX_NAME_CHARS, MAX_NESTING,
+                                       MAX_REPEAT)
 from rig_nodes.schedule.coupling import IndependentHp, RatioLock, TableLock
+from rig_nodes.schedule.fields import (check_keys, choice, fail, items, non_negative, number,
+                                       positive)
 from rig_nodes.schedule.schedule import Schedule
+from rig_nodes.schedule.text import read_schedule_file, schedule_data
 from rig_nodes.schedule.track import SPEED_TOLERANCE_RPM, Track, TrackBuilder
-from rig_nodes.validation import (check_keys, choice, fail, load_yaml, non_negative, number,
-                                  positive, string)
 
 SEGMENT_KINDS = ("hold", "ramp", "steps", "table", "sequence")
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -89,9 +93,7 @@ def _parse_ramp(where: str, spec: dict, b: TrackBuilder) -> None:
 def _parse_steps(where: str, spec: dict, b: TrackBuilder) -> None:
     check_keys(where, spec, ("kind", "speeds", "dwell", "rate"))
     _need_start(where, "steps", b)
-    speeds = spec["speeds"]
-    if not isinstance(speeds, list) or not speeds:
-        raise fail(f"{where}.speeds", speeds, "must be a non-empty list of speeds (r/min)")
+    speeds = items(f"{where}.speeds", spec["speeds"], "of speeds (r/min)")
     speeds = [_speed(f"{where}.speeds[{i}]", v) for i, v in enumerate(speeds)]
     dwell = spec["dwell"]
     if isinstance(dwell, list):
@@ -115,9 +117,7 @@ def _parse_steps(where: str, spec: dict, b: TrackBuilder) -> None:
 
 def _parse_table(where: str, spec: dict, b: TrackBuilder) -> None:
     check_keys(where, spec, ("kind", "points"))
-    points = spec["points"]
-    if not isinstance(points, list) or len(points) < 2:
-        raise fail(f"{where}.points", points, "must be a list of at least 2 [time s, speed r/min]")
+    points = items(f"{where}.points", spec["points"], "[time s, speed r/min]", minimum=2)
     rows = []
     for i, p in enumerate(points):
         at = f"{where}.points[{i}]"
@@ -137,16 +137,20 @@ def _parse_table(where: str, spec: dict, b: TrackBuilder) -> None:
         b.line_to(t1 - t0, n1, seg)
 
 
-def _parse_sequence(where: str, spec: dict, b: TrackBuilder) -> None:
+def _parse_sequence(where: str, spec: dict, b: TrackBuilder, depth: int) -> None:
     check_keys(where, spec, ("kind", "segments"), ("repeat",))
-    repeat = number(f"{where}.repeat", spec.get("repeat", 1), low=1, high=10000, integer=True)
+    repeat = number(f"{where}.repeat", spec.get("repeat", 1), low=1, high=MAX_REPEAT,
+                    integer=True)
+    if depth >= MAX_NESTING:
+        raise ConfigError(f"{where}: sequences nested {depth + 1} deep; at most {MAX_NESTING}")
+    # Expansion is bounded by the builder's count of segments and pieces (bounds.py).
     for r in range(repeat):
         label = f"{where}(pass {r + 1})" if repeat > 1 else where
-        _parse_segments(f"{label}.segments", spec["segments"], b)
+        _parse_segments(f"{label}.segments", spec["segments"], b, depth + 1)
 
 
 _PARSERS = {"hold": _parse_hold, "ramp": _parse_ramp, "steps": _parse_steps,
-            "table": _parse_table, "sequence": _parse_sequence}
+            "table": _parse_table}
 
 
 def _need_start(where: str, kind: str, b: TrackBuilder) -> None:
@@ -155,17 +159,20 @@ def _need_start(where: str, kind: str, b: TrackBuilder) -> None:
                           "give start: r/min or begin with a hold with speed or a table")
 
 
-def _parse_segments(where: str, specs, b: TrackBuilder) -> None:
-    if not isinstance(specs, list) or not specs:
-        raise fail(where, specs, "must be a non-empty list of segments")
+def _parse_segments(where: str, specs, b: TrackBuilder, depth: int = 0) -> None:
+    items(where, specs, "of segments")
     for i, spec in enumerate(specs):
         at = f"{where}[{i}]"
+        b.count_entry(at)
         if not isinstance(spec, dict):
             raise fail(at, spec, f"must be a mapping with kind: one of {', '.join(SEGMENT_KINDS)}")
         if "kind" not in spec:
             raise ConfigError(f"{at}.kind: missing key (one of {', '.join(SEGMENT_KINDS)})")
         kind = choice(f"{at}.kind", spec["kind"], SEGMENT_KINDS)
-        _PARSERS[kind](at, spec, b)
+        if kind == "sequence":
+            _parse_sequence(at, spec, b, depth)
+        else:
+            _PARSERS[kind](at, spec, b)
 
 
 def _parse_track(where: str, spec: dict) -> Track:
@@ -185,9 +192,7 @@ def _parse_hp(spec, lp: Track):
     if "ratio" in spec:
         return RatioLock(positive("hp.ratio", spec["ratio"], "HP/LP speed ratio"))
     if "table" in spec:
-        rows = spec["table"]
-        if not isinstance(rows, list) or len(rows) < 2:
-            raise fail("hp.table", rows, "must be a list of at least 2 [lp r/min, hp r/min]")
+        rows = items("hp.table", spec["table"], "[lp r/min, hp r/min]", minimum=2)
         lp_rpm, hp_rpm = [], []
         for i, row in enumerate(rows):
             at = f"hp.table[{i}]"
@@ -205,32 +210,33 @@ def schedule_from_mapping(data, name: str) -> Schedule:
     """Build a Schedule from parsed YAML; errors name the field (``lp.segments[1].rate``)."""
     check_keys("", data, ("lp", "hp"), ("name", "description"))
     if "name" in data:
-        name = string("name", data["name"])
+        name = _label(data["name"])
     description = data.get("description", "")
-    if not isinstance(description, str):
-        raise fail("description", description, "must be text")
+    if not isinstance(description, str) or len(description) > MAX_DESCRIPTION_CHARS:
+        raise fail("description", description, f"must be text of at most "
+                                               f"{MAX_DESCRIPTION_CHARS} characters")
     check_keys("lp", data["lp"], ("segments",), ("start",))
     lp = _parse_track("lp", data["lp"])
     rule = _parse_hp(data["hp"], lp)
     return Schedule(name, lp, rule, description.strip())
 
 
+def _label(value) -> str:
+    """The `name:` key: what ScheduleState.schedule and the messages show."""
+    if (not isinstance(value, str) or not value.strip() or len(value) > MAX_NAME_CHARS
+            or not value.isprintable()):
+        raise fail("name", value, f"must be a printable name of 1 to {MAX_NAME_CHARS} "
+                                  "characters")
+    return value
+
+
 def parse_schedule(text: str, name: str = "", source: str = "inline YAML") -> Schedule:
-    """A schedule from YAML text (the RunSchedule goal's `yaml` field).
+    """A schedule from YAML text (the RunSchedule goal's `yaml` field, or a file's text).
 
     Its name is the text's `name` key, else `name` ("" = inline, as in
-    ScheduleState.schedule).
+    ScheduleState.schedule).  Files and goals share this one reader.
     """
-    if not isinstance(text, str) or not text.strip():
-        raise ConfigError(f"{source}: empty; expected a schedule mapping with lp and hp")
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise ConfigError(f"{source}: malformed YAML{at}: {problem}") from None
-    return _from_data(data, name, source)
+    return _from_data(schedule_data(text, source), name, source)
 
 
 def _from_data(data, name: str, source: str) -> Schedule:
@@ -246,26 +252,39 @@ def available_schedules(schedules_dir: str | Path = SCHEDULES_DIR) -> list[str]:
 
 def check_schedule_name(name: str) -> str:
     """A plain schedule name (no directories, no .yaml), as goals and the CLI take it."""
-    if not isinstance(name, str) or not _NAME_RE.match(name) or name.endswith((".yaml", ".yml")):
+    if (not isinstance(name, str) or len(name) > MAX_NAME_CHARS or not _NAME_RE.match(name)
+            or name.endswith((".yaml", ".yml"))):
         raise fail("schedule name", name, "must be a plain name such as runup (letters, digits, "
-                                          "_ . -), the file's name without .yaml")
+                                          f"_ . -, at most {MAX_NAME_CHARS} characters), the "
+                                          "file's name without .yaml")
     return name
 
 
 def resolve_schedule_path(name: str, schedules_dir: str | Path = SCHEDULES_DIR) -> Path:
-    """`config/schedules/<name>.yaml`; names are plain (no directories)."""
+    """`config/schedules/<name>.yaml`; names are plain (no directories).
+
+    A name comes from anyone on the ROS graph, so it only ever reads a file
+    inside the schedules directory: a symlink there that leads outside is
+    refused (without reading it).
+    """
     check_schedule_name(name)
     path = Path(schedules_dir) / f"{name}.yaml"
     if not path.is_file():
         known = ", ".join(available_schedules(schedules_dir)) or "none"
         raise fail("schedule name", name, f"no such schedule in {schedules_dir} "
                                           f"(available: {known})")
+    home = Path(schedules_dir).resolve()
+    if not path.resolve().is_relative_to(home):
+        raise fail("schedule name", name, f"{path} leads outside {home} (a symlink); a named "
+                                          "schedule must be a file in the schedules directory")
     return path
 
 
 def load_schedule_file(path: str | Path) -> Schedule:
+    """A schedule file, read by the same reader as inline goals (bounded, never echoed)."""
     path = Path(path)
-    return _from_data(load_yaml(path, "schedule"), path.stem, f"schedule file {str(path)!r}")
+    source = f"schedule file {str(path)!r}"
+    return parse_schedule(read_schedule_file(path), path.stem, source)
 
 
 def load_schedule(name_or_path: str, schedules_dir: str | Path = SCHEDULES_DIR) -> Schedule:

@@ -12,7 +12,8 @@ from __future__ import annotations
 import bisect
 from dataclasses import dataclass
 
-from rig_nodes.errors import RigError
+from rig_nodes.errors import ConfigError, RigError
+from rig_nodes.schedule.bounds import MAX_DURATION_S, MAX_PIECES
 from rig_nodes.schedule.units import RAD_S_PER_RPM
 
 #: Two speeds closer than this (r/min) count as equal when checking continuity.
@@ -138,12 +139,16 @@ class TrackBuilder:
     """Accumulates knots while a schedule file is read, in r/min and seconds.
 
     Durations are computed from the file's own numbers (e.g. 5700 r/min at
-    100 r/min/s is exactly 57 s), so ramp end times are exact.
+    100 r/min/s is exactly 57 s), so ramp end times are exact.  It stops a
+    schedule that expands past the bounds (a `sequence` repeated inside a
+    repeated `sequence`...) as soon as it gets there, so expansion costs at
+    most MAX_PIECES steps.
     """
 
     def __init__(self, start_rpm: float | None):
         self.t = 0.0
         self.rpm = start_rpm
+        self.entries = 0
         self._times: list[float] = [0.0]
         self._rpm: list[float | None] = [start_rpm]
         self._pieces: list[int] = []
@@ -158,8 +163,23 @@ class TrackBuilder:
         self._segments.append(Segment(where, kind, detail, self.t, self.t))
         return len(self._segments) - 1
 
+    def count_entry(self, where: str) -> None:
+        """One more segment entry read, sequences expanded (some add no piece)."""
+        self.entries += 1
+        if self.entries > MAX_PIECES:
+            raise ConfigError(f"{where}: more than {MAX_PIECES} segments once sequences are "
+                              f"expanded; at most {MAX_PIECES}")
+
     def line_to(self, duration: float, rpm: float, seg: int) -> None:
         """Linear piece of `duration` seconds ending at `rpm`."""
+        where = self._segments[seg].where
+        if len(self._pieces) >= MAX_PIECES:
+            raise ConfigError(f"{where}: more than {MAX_PIECES} linear pieces once sequences "
+                              f"are expanded; at most {MAX_PIECES}")
+        if self.t + duration > MAX_DURATION_S:
+            raise ConfigError(f"{where}: the schedule would run past {self.t + duration:g} s; "
+                              f"a schedule lasts at most {MAX_DURATION_S:g} s "
+                              f"({MAX_DURATION_S / 3600:g} h)")
         self.t += duration
         self.rpm = rpm
         self._times.append(self.t)

@@ -85,8 +85,8 @@ def test_rig_schedule_prints_progress_and_ctrl_c_cancels(spawn, tmp_path):
     run = rig_cli(spawn, "schedule", str(long), "--timeout", "30", name="rig_long")
     run.wait_for_output(" %  t = ", timeout=30.0)
     os.kill(run.pid, signal.SIGINT)                               # the operator's Ctrl-C
-    assert finish(run) == 1, run.logs()
-    out = run.stdout()
-    assert "Ctrl-C, canceling" in out
-    assert "failed: schedule 'long': aborted (goal canceled)" in out
+    assert finish(run) == 130, run.logs()                         # one line, no traceback
+    assert run.stdout().splitlines()[-1].startswith(
+        "rig schedule: interrupted: schedule 'long': aborted (goal canceled)")
+    assert run.stderr() == ""
     assert node.running()

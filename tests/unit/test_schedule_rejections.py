@@ -108,7 +108,8 @@ BAD_SCHEDULES = [
      ["lp.segments[0].repeat = 0", "must be an integer >= 1"]),
     ("lp: {start: 300, segments: [{kind: hold, duration: 5}\nhp: {ratio: 1.5}",
      ["inline YAML: malformed YAML at line 2"]),
-    ("- just\n- a list\n", ["<top level> = ['just', 'a list']: must be a mapping"]),
+    ("- just\n- a list\n", ["inline YAML: not a schedule: the YAML is a list, expected a "
+                           "mapping with lp and hp"]),
     ("   \n", ["inline YAML: empty"]),
 ]
 
