@@ -28,6 +28,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
+        # A Ctrl-C that no command caught (e.g. while the commands are imported): one
+        # line, the shell's status for it, no traceback. Commands that run something
+        # handle Ctrl-C themselves and say what was left where.
+        print("rig: interrupted", file=sys.stderr)
+        return 130
+
+
+def _main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):

@@ -150,17 +150,22 @@ class RosSession:
         node acknowledges it (a command is idempotent: the same target and rate from
         wherever the setpoint is), so no command is lost to discovery."""
         from rig_interfaces.msg import ScheduleState
-        from std_msgs.msg import Float64MultiArray
+        from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
         ns = namespace.rstrip("/")
         topic = f"{ns}/speed_command"
         pub = self.node.create_publisher(Float64MultiArray, topic, 10)
+        # The node quotes this label in its acknowledgement, so an earlier equal command's
+        # state (same tag) is never taken for the answer to this one.
+        request = f"{os.getpid()}-{time.monotonic_ns() % 10**9}"
+        acknowledgement = f"{tag} (request {request}):"
         replies: list = []
         heard: list = []
 
         def on_state(msg) -> None:
             heard.append(True)
-            if msg.message.startswith(tag + ":"):
-                replies.append(msg)
+            if msg.message.startswith(acknowledgement) or (
+                    replies and msg.message.startswith(tag + ":")):
+                replies.append(msg)     # the answer, then the state it leads to
 
         state_topic = f"{ns}/schedule_state"
         sub = self.node.create_subscription(ScheduleState, state_topic, on_state, 10)
@@ -169,18 +174,21 @@ class RosSession:
             (lambda: sub.get_publisher_count() > 0, f"publisher of {state_topic}"),
             (lambda: bool(heard), f"message on {state_topic}")], namespace)
         deadline = time.monotonic() + timeout
+        command = Float64MultiArray(layout=MultiArrayLayout(dim=[MultiArrayDimension(
+            label=request, size=len(data), stride=len(data))]), data=data)
         while not replies:
-            pub.publish(Float64MultiArray(data=data))
+            pub.publish(command)
             if self.spin_until(lambda: bool(replies), min(RESEND_S, timeout)):
                 break
             if time.monotonic() > deadline:
                 raise RigError(f"{tag}: sent, but the speed node did not acknowledge it on "
                                f"{state_topic} within {timeout:g} s")
         reply = replies[-1]
+        said = reply.message.replace(f" (request {request})", "")
         if reply.state == ScheduleState.STATE_REJECTED:
-            print(f"rig speed: {reply.message}")
+            print(f"rig speed: {said}")
             return 1
-        print(reply.message)
+        print(said)
         if wait_reached:
             self.spin_until(lambda: replies[-1].state != ScheduleState.STATE_RUNNING, None)
             print(replies[-1].message)

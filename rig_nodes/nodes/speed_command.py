@@ -35,10 +35,11 @@ Run: python -m rig_nodes.nodes.speed_command [--ros-args --params-file config/sp
 
 from __future__ import annotations
 
+import re
 import sys
 import threading
 import time
-from dataclasses import asdict
+from dataclasses import asdict, replace
 
 from rig_nodes.ros_env import ensure_ros_environment
 
@@ -68,11 +69,13 @@ from rig_nodes.paths import SCHEDULES_DIR  # noqa: E402
 from rig_nodes.schedule import (ABORTED, DONE, ControllerState, Outcome,  # noqa: E402
                                 SpeedController, load_limits)
 from rig_nodes.schedule.bounds import MAX_NAME_CHARS, bounded  # noqa: E402
+from rig_nodes.schedule.command import command_tag  # noqa: E402
 from rig_nodes.schedule.gate import CommandGate  # noqa: E402
 from rig_nodes.nodes.readiness import Readiness  # noqa: E402
 from rig_nodes.nodes.speed_params import PARAMETERS, parse_params  # noqa: E402
 
 NODE_NAME = "speed_command"
+_REQUEST_LABEL = re.compile(r"[A-Za-z0-9_.:-]{1,40}")
 DEFAULT_NAMESPACE = "rig"
 SETPOINT_TOPIC = "speed_setpoint"
 STATE_TOPIC = "schedule_state"
@@ -89,6 +92,25 @@ WARN_HOLD_S = 10.0
 #: Every command sample is kept until the node takes it (see the module docstring).
 COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1,
                          reliability=ReliabilityPolicy.RELIABLE)
+
+
+def request_of(msg: Float64MultiArray) -> str:
+    """The sender's request id: `rig speed` labels its command (layout.dim[0].label) so
+    that it can tell its acknowledgement from the state of an earlier, equal command;
+    "" when there is none (e.g. `ros2 topic pub`) or it is not a short plain label."""
+    dims = msg.layout.dim
+    label = dims[0].label if dims else ""
+    return label if _REQUEST_LABEL.fullmatch(label) else ""
+
+
+def quote_request(out: Outcome, tag: str, request: str) -> Outcome:
+    """The acknowledgement of a labelled command names its request after the tag:
+    "speed command [3000] (request 4711-1): accepted, ...". Only this reply carries it;
+    the state heartbeat keeps the plain message."""
+    if not request or not out.state.message.startswith(tag):
+        return out
+    message = f"{tag} (request {request}){out.state.message[len(tag):]}"
+    return replace(out, message=message, state=replace(out.state, message=message))
 
 
 class SpeedCommandNode(Node):
@@ -262,20 +284,21 @@ class SpeedCommandNode(Node):
     def _on_command(self, msg: Float64MultiArray) -> None:
         """Take this command and everything queued behind it, then evaluate the newest
         if the gate is open (one wake-up per burst, not per message)."""
-        self.gate.offer(msg.data)
+        self.gate.offer((msg.data, request_of(msg)))
         sub = self._command_sub
         for _ in range(DRAIN_LIMIT):
             with sub.handle:
                 taken = sub.handle.take_message(Float64MultiArray, False)
             if taken is None:
                 break
-            self.gate.offer(taken[0].data)
+            self.gate.offer((taken[0].data, request_of(taken[0])))
         self._evaluate_due()
 
     def _evaluate_due(self) -> None:
-        data = self.gate.take_due(time.monotonic())
-        if data is None:
+        due = self.gate.take_due(time.monotonic())
+        if due is None:
             return
+        data, request = due
         try:
             with self._lock:
                 out = self.controller.command(data, self._now())
@@ -284,7 +307,7 @@ class SpeedCommandNode(Node):
             self.get_logger().error(f"speed command: internal error: {exc!r}")
             return
         self.gate.settled(out.accepted)
-        self._report(out)
+        self._report(quote_request(out, command_tag(data), request))
 
     def _trigger(self, handler):
         def serve(request, response):
