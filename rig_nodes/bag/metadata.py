@@ -135,15 +135,18 @@ class BagMetadata:
         )
 
 
-def write_metadata_file(bag_dir: Path, metadata: BagMetadata) -> Path:
-    """Write ``metadata.yaml`` atomically (a reader never sees half a file)."""
+def write_metadata_file(bag_dir: Path, metadata: BagMetadata, fsync: bool = True) -> Path:
+    """Write ``metadata.yaml`` atomically (a reader never sees half a file: a temporary
+    file renamed over it). ``fsync=False`` for the refreshes while recording: a rename
+    survives a killed process without it, and the data file is synced on its own."""
     path = Path(bag_dir) / METADATA_FILE
     tmp = path.with_name(METADATA_FILE + ".tmp")
     try:
         with open(tmp, "w", encoding="utf-8") as out:
             out.write(metadata.yaml_text())
-            out.flush()
-            os.fsync(out.fileno())
+            if fsync:
+                out.flush()
+                os.fsync(out.fileno())
         os.replace(tmp, path)
     except OSError as exc:
         raise RigError(f"bag metadata {str(path)!r}: cannot be written ({exc.strerror})") from None

@@ -14,10 +14,16 @@ from the start; everything up to the damage is read:
   and the walk continues after it (its length field framed it correctly);
 * bytes that do not form a record end the walk.
 
+A file that ends with a footer announcing no summary -- what `BagWriter`
+leaves on disk while it records, and so after a SIGKILL -- is read whole by
+walking and reported as not closed (kind ``"unclosed"``: nothing is missing
+from the file, only the data its writer had not yet flushed).
+
 Each loss is reported once as a `BagDamage` (file, byte offset, what was
 lost, how many messages when the bag's own indexes tell) through the
 ``on_damage`` callback -- by default a `BagDamageWarning` -- and kept in
-`BagReader.damage`.
+`BagReader.damage`. A ``metadata.yaml`` whose counts disagree with an intact
+MCAP file is reported too (kind ``"stale"``) and the file's counts are used.
 """
 
 from __future__ import annotations
@@ -69,6 +75,13 @@ class TopicInfo:
 
 
 @dataclass(frozen=True)
+class StorageFile:
+    path: Path
+    size: int                 # bytes
+    intact: bool              # closed whole (summary) and found undamaged
+
+
+@dataclass(frozen=True)
 class BagDamage:
     """One loss found in a bag; ``str()`` is the warning text."""
 
@@ -76,6 +89,9 @@ class BagDamage:
     offset: int
     description: str
     lost_messages: int | None = None   # None: the bag does not say how many
+    #: "damage" (cut, corrupt), "unclosed" (readable whole, but its writer never closed
+    #: it: killed or still recording) or "stale" (metadata.yaml disagrees with the file)
+    kind: str = "damage"
 
     def __str__(self) -> str:
         return f"bag file {self.file!r}, byte {self.offset}: {self.description}"
@@ -296,7 +312,14 @@ class _McapFile:
         elif opcode == rec.METADATA:
             self.metadata_records.append(rec.parse_metadata(self.read(content_at, length)))
         elif opcode == rec.DATA_END:
-            if self.complete is not None:   # else the summary is fine, just had no index
+            if self.complete is None:
+                pass   # the summary is fine, it just had no chunk index
+            elif self._ends_without_summary(end):
+                self.report(BagDamage(str(self.path), end, (
+                    "the file was not closed (it ends with a footer announcing no summary: "
+                    "its recorder is still writing it, or was killed); every message it had "
+                    "written was read"), 0, "unclosed"))
+            else:
                 self.damaged(end, "the MCAP summary after the data section is missing or "
                                   "damaged; all messages were read by scanning the data "
                                   "section", 0)
@@ -304,6 +327,16 @@ class _McapFile:
         elif opcode == rec.FOOTER:
             return loose, last_chunk, True
         return loose, last_chunk, False
+
+    def _ends_without_summary(self, pos: int) -> bool:
+        """A footer with summary start 0 and the closing magic are all that follow ``pos``."""
+        if self.size - pos != rec.FOOTER_RECORD_SIZE + len(rec.MAGIC):
+            return False
+        tail = self.read(pos, rec.FOOTER_RECORD_SIZE + len(rec.MAGIC))
+        opcode, length = rec.RECORD_HEAD.unpack_from(tail)
+        summary_start, = struct.unpack_from("<Q", tail, rec.RECORD_HEAD.size)
+        return (opcode, length, summary_start) == (rec.FOOTER, rec.FOOTER_CONTENT.size, 0) \
+            and tail.endswith(rec.MAGIC)
 
     def _count(self, channel: int, n: int) -> None:
         self.channel_counts[channel] = self.channel_counts.get(channel, 0) + n
@@ -362,6 +395,10 @@ class _McapFile:
                        compressed=True, truncated=True)
         records = self.chunk_records(chunk)
         chunk.channels, chunk.message_count = self._scan_records(records)
+        if chunk.message_count:   # the header's span includes the messages that were cut off
+            times = [rec.MESSAGE_FIXED.unpack_from(records, start)[2]
+                     for opcode, start, _ in rec.iter_records(records) if opcode == rec.MESSAGE]
+            chunk.start_ns, chunk.end_ns = min(times), max(times)
         self.chunks.append(chunk)
         kept = chunk.message_count
         self.damaged(pos, f"the file ends inside a chunk ({header.compression or 'uncompressed'},"
@@ -479,6 +516,12 @@ class BagReader:
     @property
     def message_count(self) -> int:
         return sum(t.message_count for t in self.topics.values())
+
+    @property
+    def files(self) -> list[StorageFile]:
+        """The MCAP files read, each with whether it is intact (summary, nothing damaged)."""
+        return [StorageFile(f.path, f.size, bool(f.complete) and not any(
+                    d.file == str(f.path) for d in self.damage)) for f in self._files]
 
     @property
     def start_time_ns(self) -> int:
@@ -633,9 +676,21 @@ class BagReader:
         return recorded.offered_qos if recorded else ()
 
     def _metadata(self) -> BagMetadata:
-        """metadata.yaml when present; otherwise rebuilt from the MCAP contents."""
+        """metadata.yaml when present and in agreement with intact MCAP files; otherwise
+        rebuilt from the MCAP contents."""
+        rebuilt = self.mcap_metadata()
         if self.metadata_file is not None and self.complete:
-            return self.metadata_file
+            if _counts(self.metadata_file) == _counts(rebuilt):
+                return self.metadata_file
+            said = self.metadata_file.message_count
+            self._report(BagDamage(str(self.path / METADATA_FILE), 0, (
+                f"stale: it says {said} messages, the MCAP file holds {rebuilt.message_count}; "
+                f"using the file's counts (`rig bag reindex` rewrites metadata.yaml)"),
+                0, "stale"))
+        return rebuilt
+
+    def mcap_metadata(self) -> BagMetadata:
+        """The bag's metadata as the MCAP files tell it (what reindexing writes)."""
         chunks = [c for c in self._all_chunks() if not c.bad]
         start = min((c.start_ns for c in chunks), default=NO_START_NS)
         end = max((c.end_ns for c in chunks), default=start)
@@ -656,6 +711,10 @@ class BagReader:
                 if name == "rosbag2" and values.get("ROS_DISTRO"):
                     return values["ROS_DISTRO"]
         return self.metadata_file.ros_distro if self.metadata_file else ""
+
+
+def _counts(metadata: BagMetadata) -> tuple:
+    return metadata.message_count, sorted((t.name, t.message_count) for t in metadata.topics)
 
 
 def _with_count(info: TopicInfo, count: int) -> TopicInfo:

@@ -6,15 +6,19 @@ per type (encoding ``ros2msg``, rosbag2's concatenated definition), one
 channel per topic (message encoding ``cdr``, metadata ``offered_qos_profiles``
 and ``topic_type_hash``), a ``rosbag2`` metadata record (``serialized_metadata``
 and ``ROS_DISTRO``) after opening and again before closing, and
-``metadata.yaml`` (format version 9) written when the bag is closed.
+``metadata.yaml`` (format version 9).
 
 Crash safety: a chunk is closed and handed to the OS when it reaches
 ``chunk_size`` bytes *or* has been open for ``chunk_interval`` seconds, and
-the file is fsync'ed at most every ``fsync_interval`` seconds, so a recorder
-killed with SIGKILL loses at most about ``chunk_interval`` of data (power
-loss: plus ``fsync_interval``). `BagReader` reads such a bag, which has no
-summary and no metadata.yaml. Chunk CRCs are on, so a reader can tell a
-damaged chunk from a good one.
+the file then ends with a provisional footer (`crash_safe_file`), so a
+recorder killed with SIGKILL leaves a valid MCAP file missing at most about
+``chunk_interval`` of data. ``metadata.yaml`` is written when the bag opens
+and rewritten (atomically) at most every ``metadata_interval`` seconds with
+what has reached the file, so a killed bag opens in readers that need it
+(rosbags, ``ros2 bag``) and its counts trail the file by at most about that
+much. The file is fsync'ed at most every ``fsync_interval`` seconds (power
+loss: plus that). `BagReader` also reads bags cut anywhere. Chunk CRCs are
+on, so a reader can tell a damaged chunk from a good one.
 
 Compression defaults to none: probe data (float64 with noisy mantissas) shrinks
 by only a few percent with lz4 or zstd, while either halves the writer's
@@ -23,17 +27,17 @@ throughput (bench/record.py measures it).
 
 from __future__ import annotations
 
-import io
 import os
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 
 from mcap.writer import CompressionType, Writer
 
 from rig_nodes import __version__
+from rig_nodes.bag.crash_safe_file import CrashSafeFile
 from rig_nodes.bag.metadata import (METADATA_FILE, NO_START_NS, ROS_DISTRO, BagMetadata,
                                     TopicRecord, write_metadata_file)
 from rig_nodes.bag.msgdefs import MessageDefinition, load_definition
@@ -55,12 +59,14 @@ class WriterOptions:
     chunk_size: int = 1 << 20            # bytes of records per chunk (before compression)
     chunk_interval: float = 0.5          # s; upper bound of data a SIGKILL loses
     fsync_interval: float = 1.0          # s; 0 = fsync at every chunk
+    metadata_interval: float = 0.5       # s; metadata.yaml trails the file by about this
 
     def __post_init__(self):
         choice("compression", self.compression, COMPRESSIONS)
         number("chunk_size", self.chunk_size, low=1024, high=1 << 30, integer=True, unit="bytes")
         positive("chunk_interval", self.chunk_interval, unit="s")
         number("fsync_interval", self.fsync_interval, low=0.0, unit="s")
+        number("metadata_interval", self.metadata_interval, low=0.0, high=60.0, unit="s")
 
 
 @dataclass
@@ -103,10 +109,12 @@ class BagWriter:
     def __init__(self, path: str | Path, options: WriterOptions | None = None, *,
                  ros_distro: str = ROS_DISTRO,
                  definitions: Callable[[str], MessageDefinition] = load_definition,
-                 clock: Callable[[], float] = time.monotonic):
+                 clock: Callable[[], float] = time.monotonic,
+                 file_name: str | None = None):
         self.path = Path(path)
         self.options = options or WriterOptions()
-        self.mcap_path = self.path / bag_file_name(self.path)
+        # file_name: rosbag2's <bag>_0.mcap unless told (a repaired copy keeps its original's)
+        self.mcap_path = self.path / (file_name or bag_file_name(self.path))
         self._ros_distro = ros_distro
         self._definitions = definitions
         self._clock = clock
@@ -120,6 +128,9 @@ class BagWriter:
         self._chunk_bytes = 0
         self._chunk_opened: float | None = None
         self._last_sync = clock()
+        self._durable = _Counts()             # what has reached the file (flushed chunks)
+        self._described: _Counts | None = None   # what metadata.yaml says
+        self._last_described = clock()
         self._closed = False
         self._failed: RigError | None = None
         self._file = self._create()
@@ -130,6 +141,7 @@ class BagWriter:
             self._io(lambda: self._mcap.start(profile=PROFILE, library=LIBRARY), "start")
             self._io(self._write_metadata_record, "start")
             self._io(self._flush_to_disk, "start")
+            self._describe()
         except RigError:
             self._closed = True
             try:
@@ -195,10 +207,15 @@ class BagWriter:
             self.flush_if_due()
 
     def flush_if_due(self) -> None:
-        """End the open chunk if it is older than ``chunk_interval``; call it on a timer too."""
-        if self._chunk_opened is not None and not self._failed and not self._closed and \
+        """End the open chunk if it is older than ``chunk_interval`` and bring
+        metadata.yaml up to date when it is due; call it on a timer too."""
+        if self._failed or self._closed:
+            return
+        if self._chunk_opened is not None and \
                 self._clock() - self._chunk_opened >= self.options.chunk_interval:
             self._io(self._end_chunk, "write")
+        else:
+            self._describe_if_due()
 
     def flush(self) -> None:
         """End the open chunk now and hand it to the OS (readable even after a SIGKILL)."""
@@ -214,8 +231,12 @@ class BagWriter:
         error = self._failed
         if error is None:
             try:
-                self._io(self._mcap.flush, "finish")  # last chunk before the final record
+                # The last chunk and the metadata record reach the file before the final
+                # bytes (summary, footer), which then hold no data (see crash_safe_file).
+                self._io(self._mcap.flush, "finish")
                 self._io(self._write_metadata_record, "finish")
+                self._io(self._file.flush, "finish")
+                self._file.finalize()
                 self._io(self._mcap.finish, "finish")
                 self._io(self._flush_to_disk, "finish")
             except RigError as exc:
@@ -226,20 +247,29 @@ class BagWriter:
             pass  # the error that matters was raised (and kept) by the write before
         if error is not None:
             raise RigError(f"{error} -- bag left without summary; BagReader still reads "
-                           f"the data written before the failure")
+                           f"the data written before the failure (`rig bag reindex` "
+                           f"repairs it)")
         metadata = self.metadata()
         write_metadata_file(self.path, metadata)
         return metadata
 
     def metadata(self) -> BagMetadata:
         """The bag's metadata as of now (what close() writes to metadata.yaml)."""
+        return self._metadata_of(self._counts_now())
+
+    def _metadata_of(self, counts: _Counts) -> BagMetadata:
         return BagMetadata(
             relative_file_paths=(self.mcap_path.name,),
-            topics=tuple(_record_with_count(t) for t in self._topics.values()),
-            message_count=self._message_count,
-            starting_time_ns=self._start_ns if self._message_count else NO_START_NS,
-            duration_ns=self._end_ns - self._start_ns if self._message_count else 0,
+            topics=tuple(_record_with_count(t, counts.per_channel.get(t.channel_id, 0))
+                         for t in self._topics.values() if t.channel_id in counts.per_channel),
+            message_count=counts.messages,
+            starting_time_ns=counts.start_ns if counts.messages else NO_START_NS,
+            duration_ns=counts.end_ns - counts.start_ns if counts.messages else 0,
             ros_distro=self._ros_distro)
+
+    def _counts_now(self) -> _Counts:
+        return _Counts(self._message_count, self._start_ns, self._end_ns,
+                       {t.channel_id: t.count for t in self._topics.values()})
 
     @property
     def message_count(self) -> int:
@@ -266,13 +296,13 @@ class BagWriter:
 
     # -- internals ------------------------------------------------------------------------
 
-    def _create(self) -> io.BufferedWriter:
+    def _create(self) -> CrashSafeFile:
         if self.path.exists():
             raise RigError(f"bag {str(self.path)!r}: already exists; choose another output "
                            f"directory (a bag is never overwritten)")
         try:
             self.path.mkdir(parents=True)
-            return open(self.mcap_path, "xb", buffering=1 << 20)
+            return CrashSafeFile(self.mcap_path)
         except OSError as exc:
             raise RigError(f"bag {str(self.path)!r}: cannot be created ({exc.strerror}); "
                            f"the output directory must be writable") from None
@@ -295,13 +325,31 @@ class BagWriter:
             raise RigError(f"bag {str(self.path)!r}: already closed")
 
     def _end_chunk(self) -> None:
-        self._mcap.flush()   # ends the chunk, writes it and flushes Python's buffer
+        self._mcap.flush()   # ends the chunk and commits it to the file (crash_safe_file)
         self._chunk_bytes = 0
         self._chunk_opened = None
+        self._durable = self._counts_now()
         now = self._clock()
         if now - self._last_sync >= self.options.fsync_interval:
             os.fsync(self._file.fileno())
             self._last_sync = now
+        self._describe_if_due()
+
+    def _describe_if_due(self) -> None:
+        if self._durable != self._described and \
+                self._clock() - self._last_described >= self.options.metadata_interval:
+            self._describe()
+
+    def _describe(self) -> None:
+        """metadata.yaml := what the file holds now (counted at the last chunk written)."""
+        durable = self._durable
+        try:
+            write_metadata_file(self.path, self._metadata_of(durable), fsync=False)
+        except RigError as exc:
+            self._failed = RigError(f"{exc}; recording stopped")
+            raise self._failed from None
+        self._described = durable
+        self._last_described = self._clock()
 
     def _flush_to_disk(self) -> None:
         self._file.flush()
@@ -313,9 +361,19 @@ class BagWriter:
                                             "ROS_DISTRO": self._ros_distro})
 
 
-def _record_with_count(topic: _Topic) -> TopicRecord:
+@dataclass(frozen=True)
+class _Counts:
+    """Message counts and log-time span at one moment (channel id -> messages)."""
+
+    messages: int = 0
+    start_ns: int = NO_START_NS
+    end_ns: int = 0
+    per_channel: dict = field(default_factory=dict)
+
+
+def _record_with_count(topic: _Topic, count: int) -> TopicRecord:
     r = topic.record
-    return TopicRecord(r.name, r.type_name, r.offered_qos, r.type_description_hash, topic.count,
+    return TopicRecord(r.name, r.type_name, r.offered_qos, r.type_description_hash, count,
                        r.serialization_format)
 
 

@@ -76,7 +76,6 @@ def test_disk_full_is_a_rig_error_and_the_data_before_it_stays_readable(tmp_path
     assert "recording stopped" in lines["WRITE-ERROR"]
     assert "left without summary" in lines["CLOSE-ERROR"]
     written = int(lines["WRITTEN"])
-    assert not (bag / "metadata.yaml").exists()
     with warnings.catch_warnings(record=True):
         warnings.simplefilter("always")
         with BagReader(bag) as reader:
@@ -84,6 +83,10 @@ def test_disk_full_is_a_rig_error_and_the_data_before_it_stays_readable(tmp_path
     expected = [b"\0\1\0\0" + f"block {i:06d} ".encode() * 40 for i in range(written)]
     # Everything that reached the file before the limit, in order; the limit cut the rest.
     assert got == expected[:len(got)] and 0.8 * written < len(got) <= written
+    # metadata.yaml (written at open, refreshed while recording) never claims more than
+    # the file holds.
+    from rig_nodes.bag import read_metadata_file
+    assert read_metadata_file(bag).message_count <= len(got)
 
 
 def test_write_after_failure_and_after_close_refuse_clearly(tmp_path):
