@@ -112,6 +112,21 @@ def string_list(where: str, value: Any) -> tuple[str, ...]:
     return tuple(value)
 
 
+def topic_names(where: str, value: Any) -> tuple[str, ...]:
+    """`string_list` of full topic names (``/rig/probes``); a bad one is named with why."""
+    from rclpy.exceptions import InvalidTopicNameException
+    from rclpy.validate_full_topic_name import validate_full_topic_name
+    names = string_list(where, value)
+    for name in names:
+        try:
+            validate_full_topic_name(name)
+        except InvalidTopicNameException as exc:
+            why = str(exc).splitlines()[0].split(": ", 1)[-1].rstrip(":")
+            raise RigError(f"{where} = {list(names)!r}: {name!r} is not a full topic name "
+                           f"({why}), e.g. /rig/probes") from None
+    return names
+
+
 def ros_arguments(program: str, params: dict[str, Any]) -> list[str]:
     """argv for rclpy.init: ``[program, --ros-args, -p, name:=<YAML value>, ...]``.
 

@@ -31,12 +31,22 @@ without /clock gets one synthesized from the log time, at ``clock_rate``, as
 
 A damaged bag (truncated, corrupt chunk) is played up to the damage; each
 loss is logged as a warning saying what was lost and where.
+
+Options are checked against the bag before anything is published: a start
+beyond the bag's end, or after the last message of the selected topics, a
+topic the bag does not have, a rate or a wait out of range is an error naming
+the option, the value and what the bag allows (exit 2). Once the publishers
+exist the node logs ``ready: playing N messages ...``. SIGINT/SIGTERM stop it
+at once (no waiting for acknowledgements); exit 0 (``rig replay``: 128 + the
+signal number, 130 for Ctrl-C).
 """
 
 from __future__ import annotations
 
+import signal
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -49,13 +59,15 @@ from rig_nodes.bag import BagDamage, BagReader, adapt_offer_to_recorded
 from rig_nodes.errors import RigError
 from rig_nodes.nodes import bag_ros
 from rig_nodes.ros_env import ensure_ros_environment
-from rig_nodes.validation import non_negative, number, positive
+from rig_nodes.validation import non_negative, number
 
 NODE_NAME = "rig_player"
 CLOCK_TOPIC = "/clock"
 CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
 #: Longest sleep between checks for a stop signal, s.
 MAX_SLEEP = 0.05
+#: Longest wait (delay, wait_timeout) accepted, s: more is a typo, not a plan.
+MAX_WAIT_S = 3600.0
 
 
 @dataclass(frozen=True)
@@ -73,50 +85,59 @@ class PlayerConfig:
     delay: float = 0.0
 
 
-def parse_config(values: dict) -> PlayerConfig:
-    """Validated parameters; a bad one raises ConfigError naming it."""
+def parse_config(values: dict, option: Callable[[str], str] = str) -> PlayerConfig:
+    """Validated parameters; a bad one raises ConfigError naming it as ``option(name)``
+    (``rig replay`` names its command-line options)."""
     bag = values.get("bag") or ""
     if not isinstance(bag, str) or not bag:
-        raise RigError(f"bag = {bag!r}: required, the bag directory or .mcap file to play")
+        raise RigError(f"{option('bag')} = {bag!r}: required, the bag directory or .mcap "
+                       f"file to play")
     flags = {}
     for name in ("loop", "clock"):
         flag = values.get(name, False)
         if not isinstance(flag, bool):
-            raise RigError(f"{name} = {flag!r}: must be true or false")
+            raise RigError(f"{option(name)} = {flag!r}: must be true or false")
         flags[name] = flag
     return PlayerConfig(
         bag=Path(bag).expanduser(),
-        rate=number("rate", values.get("rate", 1.0), low=0.0, low_open=True, high=1000.0),
-        topics=bag_ros.string_list("topics", values.get("topics")),
-        start=non_negative("start", values.get("start", 0.0), "s"),
-        clock_rate=number("clock_rate", values.get("clock_rate", 100.0), low=0.0, low_open=True,
-                          high=10_000.0, unit="Hz"),
-        queue_depth=number("queue_depth", values.get("queue_depth", 1000), low=1,
+        rate=number(option("rate"), values.get("rate", 1.0), low=0.0, low_open=True,
+                    high=1000.0),
+        topics=bag_ros.topic_names(option("topics"), values.get("topics")),
+        start=non_negative(option("start"), values.get("start", 0.0), "s"),
+        clock_rate=number(option("clock_rate"), values.get("clock_rate", 100.0), low=0.0,
+                          low_open=True, high=10_000.0, unit="Hz"),
+        queue_depth=number(option("queue_depth"), values.get("queue_depth", 1000), low=1,
                            high=1_000_000, integer=True),
-        wait_for_subscribers=number("wait_for_subscribers",
+        wait_for_subscribers=number(option("wait_for_subscribers"),
                                     values.get("wait_for_subscribers", 0), low=0, high=1000,
                                     integer=True),
-        wait_timeout=positive("wait_timeout", values.get("wait_timeout", 10.0), "s"),
-        delay=non_negative("delay", values.get("delay", 0.0), "s"),
+        wait_timeout=number(option("wait_timeout"), values.get("wait_timeout", 10.0), low=0.0,
+                            low_open=True, high=MAX_WAIT_S, unit="s"),
+        delay=number(option("delay"), values.get("delay", 0.0), low=0.0, high=MAX_WAIT_S,
+                     unit="s"),
         **flags)
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Play the bag (once, or until stopped with loop); 0 on success, 2 on bad input."""
+def main(argv: list[str] | None = None, *, program: str = NODE_NAME,
+         option: Callable[[str], str] = str, exit_by_signal: bool = False) -> int:
+    """Play the bag (once, or until stopped with loop); 0 on success (``exit_by_signal``:
+    128 + the number of the signal that stopped it), 2 on bad input."""
     ensure_ros_environment()
     bag_ros.init(sys.argv if argv is None else argv)
     stop = bag_ros.StopSignal()
     node = None
     try:
-        node = Player(stop)
+        node = Player(stop, option)
         node.play()
+        if exit_by_signal and stop.received:
+            return 128 + signal.Signals[stop.received].value
         return 0
     except RigError as exc:
-        print(f"{NODE_NAME}: error: {exc}", file=sys.stderr, flush=True)
+        print(f"{program}: error: {exc}", file=sys.stderr, flush=True)
         return 2
     finally:
         if node is not None:
-            node.close()
+            node.close(wait_for_acks=not stop.is_set())
             node.destroy_node()
         rclpy.try_shutdown()
 
@@ -124,9 +145,10 @@ def main(argv: list[str] | None = None) -> int:
 class Player(Node):
     """Thin: bytes from `rig_nodes.bag.BagReader` to raw publishers, on schedule."""
 
-    def __init__(self, stop: bag_ros.StopSignal):
+    def __init__(self, stop: bag_ros.StopSignal, option: Callable[[str], str] = str):
         super().__init__(NODE_NAME)
         self._stop = stop
+        self._option = option
         defaults = PlayerConfig(Path())
         values = {name: bag_ros.declare(self, name, default) for name, default in (
             ("bag", ""), ("rate", defaults.rate), ("loop", defaults.loop), ("topics", None),
@@ -134,13 +156,14 @@ class Player(Node):
             ("clock_rate", defaults.clock_rate), ("queue_depth", defaults.queue_depth),
             ("wait_for_subscribers", defaults.wait_for_subscribers),
             ("wait_timeout", defaults.wait_timeout), ("delay", defaults.delay))}
-        self.config = parse_config(values)
+        self.config = parse_config(values, option)
         self._publishers_by_topic: dict = {}
         self.reader = BagReader(self.config.bag, on_damage=self._warn_damage)
         try:
             if not self.reader.message_count:
                 raise RigError(f"bag {str(self.config.bag)!r}: has no messages to play")
             self._selected = self._select_topics()
+            self._first_ns = self._check_start()
             self._publishers_by_topic = self._create_publishers()
         except RigError:
             self.reader.close()
@@ -149,16 +172,40 @@ class Player(Node):
         self._clock_publisher = (self.create_publisher(Clock, CLOCK_TOPIC, 10)
                                  if self._synthesize_clock else None)
         self.published = 0
+        count = sum(self.reader.topics[t].message_count for t in self._publishers_by_topic)
+        self.get_logger().info(
+            f"ready: playing {count} messages on {len(self._publishers_by_topic)} topics from "
+            f"{self.config.bag} ({self._duration_s():.3f} s of bag time, from "
+            f"{self.config.start:g} s, rate {self.config.rate:g}"
+            f"{', looping' if self.config.loop else ''})")
 
     def _warn_damage(self, damage: BagDamage) -> None:
         self.get_logger().warning(f"damaged bag, playing what is readable: {damage}")
+
+    def _duration_s(self) -> float:
+        return (self.reader.end_time_ns - self.reader.start_time_ns) / 1e9
+
+    def _check_start(self) -> int:
+        """The log time to start at; a start with nothing after it is an error."""
+        start, duration = self.config.start, self._duration_s()
+        where = f"{self._option('start')} = {start!r}"
+        if start * 1e9 > self.reader.end_time_ns - self.reader.start_time_ns:
+            raise RigError(f"{where}: beyond the end of bag {str(self.config.bag)!r}, whose "
+                           f"duration is {duration:.3f} s; allowed 0 .. {duration:.3f} s")
+        first = self.reader.start_time_ns + int(round(start * 1e9))
+        if self.config.topics and next(self.reader.messages(self._selected, start_ns=first),
+                                       None) is None:
+            raise RigError(f"{where}: no message of {', '.join(self._selected)} at or after "
+                           f"it in bag {str(self.config.bag)!r} (duration {duration:.3f} s)")
+        return first
 
     def _select_topics(self) -> list[str]:
         if not self.config.topics:
             return list(self.reader.topics)
         missing = sorted(set(self.config.topics) - set(self.reader.topics))
         if missing:
-            raise RigError(f"topics = {missing}: not in bag {str(self.config.bag)!r}; it has "
+            raise RigError(f"{self._option('topics')} = {missing}: not in bag "
+                           f"{str(self.config.bag)!r}; it has "
                            f"{', '.join(sorted(self.reader.topics)) or 'no topics'}")
         selected = list(self.config.topics)
         if self.config.clock and CLOCK_TOPIC in self.reader.topics and \
@@ -187,9 +234,14 @@ class Player(Node):
 
     def play(self) -> None:
         self._wait_for_subscribers()
-        if self.config.delay and self._stop.wait(self.config.delay):
-            return
-        first = self.reader.start_time_ns + int(round(self.config.start * 1e9))
+        if not (self.config.delay and self._stop.wait(self.config.delay)):
+            self._play()
+        how = f"stopped by {self._stop.received}" if self._stop.is_set() else "done"
+        self.get_logger().info(f"{how}: played {self.published} messages from "
+                               f"{self.config.bag}")
+
+    def _play(self) -> None:
+        first = self._first_ns
         while not self._stop.is_set():
             before = self.published
             self._play_once(first)
@@ -199,7 +251,6 @@ class Player(Node):
                 self.get_logger().warning(f"nothing to play after start = {self.config.start} s"
                                           f"; not looping over an empty selection")
                 break
-        self.get_logger().info(f"played {self.published} messages from {self.config.bag}")
 
     def _play_once(self, first_ns: int) -> None:
         """One pass; message at log time t goes out at wall t0 + (t - first)/rate."""
@@ -247,10 +298,12 @@ class Player(Node):
                 return
             time.sleep(0.02)
 
-    def close(self) -> None:
-        """Give reliable subscribers the last messages before the process ends."""
-        for publisher in self._publishers_by_topic.values():
-            publisher.wait_for_all_acked(Duration(seconds=2))
+    def close(self, wait_for_acks: bool = True) -> None:
+        """Give reliable subscribers the last messages before the process ends (not
+        when stopped: Ctrl-C means now)."""
+        if wait_for_acks:
+            for publisher in self._publishers_by_topic.values():
+                publisher.wait_for_all_acked(Duration(seconds=2))
         self.reader.close()
 
 

@@ -146,7 +146,7 @@ def test_bag_holds_exactly_what_was_published_and_closes_on_sigint(
     assert (block.sequence, block.n_samples, block.data[-1]) == (149, 200, 149.0 + 1599)
 
 
-def test_kill_9_leaves_a_readable_bag_missing_at_most_about_a_second(
+def test_kill_9_leaves_a_bag_rosbags_opens_missing_at_most_about_a_second(
         spawn, spin_until, rclpy_node, publisher_script, tmp_path):
     bag = tmp_path / "bag"
     rig = Path(venv_python()).parent / "rig"   # the console script, as a user runs it
@@ -163,8 +163,7 @@ def test_kill_9_leaves_a_readable_bag_missing_at_most_about_a_second(
     publisher.stop()
 
     messages, complete, _, warned = read_bag(bag)
-    assert not complete and not (bag / "metadata.yaml").exists()
-    assert warned and all("byte" in w for w in warned)
+    assert not complete and warned and all("byte" in w for w in warned)
     sent = pickle.loads((tmp_path / "sent.pkl").read_bytes())["/rig/probes"]
     # What is there is exactly the start of what was sent: no gap, no corruption.
     assert [m.data for m in messages] == [on_the_wire(data) for _, data in sent[:len(messages)]]
@@ -172,6 +171,21 @@ def test_kill_9_leaves_a_readable_bag_missing_at_most_about_a_second(
     lost_s = (sent_before_kill[-1] - messages[-1].publish_time_ns) / 1e9
     print(f"kill -9: {len(messages)} blocks kept, the last {lost_s:.3f} s before the kill lost")
     assert len(messages) >= 300 and lost_s <= 1.0, f"{lost_s:.3f} s of blocks lost"
+
+    # rosbags (like ros2 bag) needs metadata.yaml and a footer: both are there.
+    from rosbags.rosbag2 import Reader
+    with Reader(bag) as reader:
+        seen = [(t, bytes(d)) for _, t, d in reader.messages()]
+        said_count, said_duration = reader.message_count, reader.duration - 1
+        said_topic = {c.topic: c.msgcount for c in reader.connections}
+    assert [d for _, d in seen] == [m.data for m in messages]
+    # metadata.yaml trails the file by at most about a second of data.
+    assert said_topic == {"/rig/probes": said_count} and said_count <= len(seen)
+    behind_s = (seen[-1][0] - seen[said_count - 1][0]) / 1e9
+    duration_s = (seen[-1][0] - seen[0][0]) / 1e9
+    print(f"kill -9: metadata.yaml says {said_count} of {len(seen)} messages, "
+          f"{said_duration / 1e9:.3f} of {duration_s:.3f} s ({behind_s:.3f} s behind)")
+    assert behind_s <= 1.0 and 0 <= duration_s - said_duration / 1e9 <= 1.0
 
 
 @pytest.mark.parametrize("param, message", [
