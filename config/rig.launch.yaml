@@ -139,6 +139,8 @@ launch:
     # No parameter file yet: the recorder's defaults (all topics, no compression).
     param:
     - {name: output, value: $(var bag)}
+    # The rig's time is the simulator's: the bag is stamped and sized in sim time.
+    - {name: use_sim_time, value: true}
     - {name: peers, value: $(var peers)}
 
 - node:

@@ -328,8 +328,10 @@ def interrupt(child: ChildProcess) -> int:
 
 
 def check_result(form: Form, child: ChildProcess, code: int, work: Path, bag: Path) -> None:
-    assert code == 0, f"{form.command.text!r} (README line {form.command.line}): exit " \
-                      f"status {code}"
+    # A command the test stopped with Ctrl-C ends as a shell reports it: 128 + SIGINT.
+    expected = 130 if "SIGINT" in child.signals_sent else 0
+    assert code == expected, f"{form.command.text!r} (README line {form.command.line}): " \
+                             f"exit status {code}, expected {expected}"
     assert "Traceback" not in child.stderr(), f"{form.command.text!r}: a Traceback"
     result = Result(form.argv, child.stdout(), child.stderr(), work, bag)
     if "--json" in form.argv:
