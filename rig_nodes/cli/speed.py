@@ -190,8 +190,10 @@ class RosSession:
             return 1
         print(said)
         if wait_reached:
-            self.spin_until(lambda: replies[-1].state != ScheduleState.STATE_RUNNING, None)
-            print(replies[-1].message)
+            if reply.state == ScheduleState.STATE_RUNNING:    # else: already there
+                self.spin_until(lambda: replies[-1].state != ScheduleState.STATE_RUNNING,
+                                None)
+                print(replies[-1].message)
             return 0 if replies[-1].state == ScheduleState.STATE_DONE else 1
         return 0
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import signal
 import subprocess
 import time
@@ -59,7 +60,6 @@ class LiveRig:
         return self.launch.logs()
 
     def node_pids(self) -> dict[str, int]:
-        import re
         return {m.group(1): int(m.group(2)) for m in
                 re.finditer(r"\[launch\] started (\w+) \(pid (\d+)\)", self.launch.stderr())}
 
@@ -137,8 +137,10 @@ def test_every_readme_speed_command_is_acknowledged_every_time(live, watch, spin
         for _ in range(REPEATS):
             done = live.rig(*form)
             outcomes.append((form, done.returncode, done.stdout.strip(), done.stderr.strip()))
-    failed = [o for o in outcomes if o[1] != 0 or "accepted" not in o[2]
-              or "Traceback" in o[3]]
+    # The node's answer to this very command: accepted, or reached when the rig is
+    # already at that speed (a repeat of the previous command).
+    failed = [o for o in outcomes if o[1] != 0 or "Traceback" in o[3] or not
+              re.match(r"speed command \[[\d., ]+\]: (accepted|reached)", o[2])]
     assert not failed[:3], f"{len(failed)} of {len(outcomes)} commands not acknowledged"
     # The last README form decides where the rig is (HP at the node's ratio 1.5 when
     # not given); `--wait` returned only when it was reached, so the shafts are there.
