@@ -8,14 +8,13 @@ allowed, so a user can fix the file without reading code.
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from rig_nodes.errors import ConfigError
+# parse_yaml: yaml.safe_load with YAML 1.2 floats (2.0e8 and 1e-4 are numbers), unchecked.
+from rig_nodes.yaml_text import YamlSpec, parse_yaml, read_yaml  # noqa: F401
 
 
 def fail(where: str, value: Any, allowed: str) -> ConfigError:
@@ -23,39 +22,21 @@ def fail(where: str, value: Any, allowed: str) -> ConfigError:
     return ConfigError(f"{where} = {value!r}: {allowed}")
 
 
-class _Loader(yaml.SafeLoader):
-    """SafeLoader that reads 2.0e8 and 1e-4 as numbers (YAML 1.2), not strings."""
+# Config files the rig reads itself other than the rotor config, the schedules and the
+# launch files (which have their own bounds), e.g. a node's parameter file read by a
+# test or a script: a page or two of YAML, as config/*.yaml are (2-16 KiB).
+MAX_YAML_FILE_BYTES = 1 << 20
+MAX_YAML_FILE_VALUES = 100_000
 
 
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-                |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-                |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-                |[-+]?\.(?:inf|Inf|INF)
-                |\.(?:nan|NaN|NAN))$""", re.X),
-    list("-+0123456789."))
-
-
-def parse_yaml(text: str) -> Any:
-    """yaml.safe_load with YAML 1.2 floats; raises yaml.YAMLError."""
-    return yaml.load(text, Loader=_Loader)
-
-
-def load_yaml(path: str | Path, what: str = "config") -> Any:
-    """Read a YAML file; a missing file or a syntax error names the file and line."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ConfigError(f"{what} file {str(path)!r}: cannot be read ({exc.strerror})") from None
-    try:
-        return parse_yaml(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise ConfigError(f"{what} file {str(path)!r}: malformed YAML{at}: {problem}") from None
+def load_yaml(path: str | Path, what: str = "config") -> dict:
+    """The top-level mapping of a `what` ("config") YAML file, read by the rig's one
+    bounded reader (`rig_nodes.yaml_text`): anything else is one ConfigError line
+    naming the file (missing, binary, too large, malformed with line and column, ...).
+    Numbers are read as YAML 1.2 (`parse_yaml`)."""
+    return read_yaml(path, YamlSpec(kind=f"{what} file", noun=f"a {what} file",
+                                    max_bytes=MAX_YAML_FILE_BYTES,
+                                    max_values=MAX_YAML_FILE_VALUES, expected="a mapping"))
 
 
 def check_keys(where: str, mapping: Any, required: Iterable[str],

@@ -15,6 +15,7 @@ from typing import Any
 import yaml
 
 from rig_nodes.errors import ConfigError
+from rig_nodes.yaml_text import YamlSpec, read_yaml
 
 
 @dataclass(frozen=True)
@@ -48,30 +49,29 @@ class YNode:
         return self.value
 
 
-def load_yaml_tree(path: str | Path, what: str = "launch") -> YNode:
-    """Read ``path`` into a YNode tree; unreadable or malformed files raise ConfigError."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ConfigError(f"{what} file {str(path)!r}: cannot be read ({exc.strerror})") from None
-    return parse_yaml_tree(text, str(path), what)
+# A launch file is a page of actions (config/rig.launch.yaml: 5 KiB, ~250 values);
+# each file of an include chain gets these bounds.
+MAX_LAUNCH_BYTES = 1 << 20
+MAX_LAUNCH_VALUES = 100_000
+LAUNCH_FILE = YamlSpec(
+    kind="launch file", noun="a launch file", max_bytes=MAX_LAUNCH_BYTES,
+    max_values=MAX_LAUNCH_VALUES, expected="a mapping with the single key 'launch'",
+    loader=yaml.SafeLoader,            # YAML 1.1, as launch_yaml reads the same file
+    wording={                          # launch errors are file:line
+        "empty": "{file}:1: launch file is empty",
+        "no_content": "{file}:1: launch file is empty (only comments or blank lines)",
+        "malformed": "{file}:{line}: malformed YAML: {problem}",
+        "duplicate_key": "{file}:{line}: key {key} appears twice in one mapping (first at "
+                         "line {first})",
+    })
 
 
-def parse_yaml_tree(text: str, file: str, what: str = "launch") -> YNode:
-    loader = yaml.SafeLoader(text)
-    try:
-        root = loader.get_single_node()
-        if root is None:
-            raise ConfigError(f"{file}:1: {what} file is empty")
-        return _convert(loader, root, file, {})
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = mark.line + 1 if mark else 1
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise ConfigError(f"{file}:{line}: malformed YAML: {problem}") from None
-    finally:
-        loader.dispose()
+def load_yaml_tree(path: str | Path) -> YNode:
+    """Read ``path`` into a YNode tree with the rig's bounded YAML reader
+    (`rig_nodes.yaml_text`): every file that is not a launch mapping of sane size, and
+    a key written twice, is one ConfigError line."""
+    file = str(path)
+    return read_yaml(path, LAUNCH_FILE, lambda loader, root: _convert(loader, root, file, {}))
 
 
 def _convert(loader: yaml.SafeLoader, node: yaml.Node, file: str,
@@ -87,19 +87,8 @@ def _convert_new(loader: yaml.SafeLoader, node: yaml.Node, file: str,
                  done: dict[int, YNode]) -> YNode:
     line = node.start_mark.line + 1
     if isinstance(node, yaml.MappingNode):
-        first_line: dict[object, int] = {}
-        for key_node, _ in node.value:      # a key written twice is a mistake...
-            if key_node.tag == "tag:yaml.org,2002:merge":
-                continue
-            key = loader.construct_object(key_node, deep=True)
-            key_line = key_node.start_mark.line + 1
-            if not isinstance(key, str):
-                raise ConfigError(f"{file}:{key_line}: key {key!r}: keys must be strings")
-            if key in first_line:
-                raise ConfigError(f"{file}:{key_line}: key {key!r} appears twice in one "
-                                  f"mapping (first at line {first_line[key]})")
-            first_line[key] = key_line
-        # ...but merge keys (<<: *anchor) work as in safe_load: the mapping's own keys win.
+        # Merge keys (<<: *anchor) work as in safe_load: the mapping's own keys win (the
+        # reader refused a key written twice).
         loader.flatten_mapping(node)
         items: dict[str, YNode] = {}
         key_lines: dict[str, int] = {}

@@ -3,7 +3,9 @@
 `rig schedule --check`, `rig schedule FILE`, a named schedule on the node and
 an inline RunSchedule goal all go through `schedule_data` (files through
 `read_schedule_file` first), so the same text gets the same verdict
-everywhere, with the project's YAML 1.2 number reading (`5.0e0` is a number).
+everywhere. Both are the rig's YAML reader (`rig_nodes.yaml_text`) with the
+schedule's bounds (`bounds.MAX_SCHEDULE_BYTES`, `bounds.MAX_YAML_NODES`) and
+the project's YAML 1.2 number reading (`5.0e0` is a number).
 
 What is not a schedule is never quoted back: a binary file, text that is not
 a mapping, or a text over the size bound is refused with what it is and the
@@ -13,19 +15,19 @@ symlink to a file outside the rig).
 
 from __future__ import annotations
 
-import re
-import stat
 from pathlib import Path
 
-import yaml
+from rig_nodes.schedule.bounds import MAX_SCHEDULE_BYTES, MAX_YAML_NODES
+from rig_nodes.yaml_text import YamlSpec, parse_text, read_text
+# parse_yaml is not called here (the reader parses); it stays importable because
+# tests/unit/test_schedule_bounds.py patches it. The reader's own proof that an
+# oversized text is refused unparsed is in tests/unit/test_yaml_text.py.
+from rig_nodes.yaml_text import parse_yaml  # noqa: F401
 
-from rig_nodes.errors import ConfigError
-from rig_nodes.schedule.bounds import MAX_SCHEDULE_BYTES, MAX_YAML_NODES, excerpt
-from rig_nodes.validation import parse_yaml
 
-# C0 controls other than tab, LF and CR: never in a YAML text, always in binary files.
-_CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f]")
-_KIB = MAX_SCHEDULE_BYTES // 1024
+def _spec(kind: str, noun: str) -> YamlSpec:
+    return YamlSpec(kind=kind, noun=noun, max_bytes=MAX_SCHEDULE_BYTES,
+                    max_values=MAX_YAML_NODES, expected="a mapping with lp and hp")
 
 
 def read_schedule_file(path: str | Path, kind: str = "schedule file",
@@ -34,83 +36,9 @@ def read_schedule_file(path: str | Path, kind: str = "schedule file",
 
     Also reads the speed limits file (`kind`, `noun` say which it is).
     """
-    path = Path(path)
-    what = f"{kind} {str(path)!r}"
-    try:
-        info = path.stat()
-        if not stat.S_ISREG(info.st_mode):
-            raise ConfigError(f"{what}: not a regular file")
-        _check_size(what, info.st_size)
-        with open(path, "rb") as f:
-            raw = f.read(MAX_SCHEDULE_BYTES + 1)     # a file growing meanwhile stays bounded
-    except OSError as exc:
-        raise ConfigError(f"{what}: cannot be read ({exc.strerror})") from None
-    _check_size(what, len(raw))
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ConfigError(f"{what}: not {noun}: binary data (not UTF-8 text at byte "
-                          f"{exc.start}); {noun} is a YAML text file") from None
-    return text
+    return read_text(path, _spec(kind, noun))
 
 
 def schedule_data(text, source: str, noun: str = "a schedule") -> dict:
     """The YAML mapping of a schedule text; ConfigError starting with `source` otherwise."""
-    if not isinstance(text, str):
-        raise ConfigError(f"{source}: not text ({type(text).__name__})")
-    _check_size(source, len(text.encode("utf-8", "surrogatepass")))   # before any parsing
-    if not text.strip():
-        raise ConfigError(f"{source}: empty; expected a schedule mapping with lp and hp")
-    control = _CONTROL.search(text)
-    if control:
-        raise ConfigError(f"{source}: not {noun}: binary data (control character "
-                          f"{ord(control.group()):#04x} at character {control.start()}); "
-                          f"{noun} is YAML text")
-    try:
-        data = parse_yaml(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise ConfigError(f"{source}: malformed YAML{at}: {_short(problem)}") from None
-    except RecursionError:
-        raise ConfigError(f"{source}: nested too deeply to be {noun}") from None
-    _check_nodes(source, data)
-    if not isinstance(data, dict):
-        raise ConfigError(f"{source}: not {noun}: the YAML is {_kind(data)}, expected a "
-                          "mapping with lp and hp")
-    return data
-
-
-def _check_size(what: str, size: int) -> None:
-    if size > MAX_SCHEDULE_BYTES:
-        raise ConfigError(f"{what}: {size} bytes; a schedule is at most {MAX_SCHEDULE_BYTES} "
-                          f"bytes ({_KIB} KiB), refused unread")
-
-
-def _check_nodes(source: str, data) -> None:
-    """At most MAX_YAML_NODES nodes, each use of an alias counted (the "billion laughs":
-    a few aliased lists that reference each other stand for an exponential tree)."""
-    count, stack = 0, [data]
-    while stack:
-        node = stack.pop()
-        count += 1
-        if count > MAX_YAML_NODES:
-            raise ConfigError(f"{source}: more than {MAX_YAML_NODES} YAML values (each use of "
-                              f"an alias counts); at most {MAX_YAML_NODES}")
-        if isinstance(node, dict):
-            stack.extend(node.values())
-        elif isinstance(node, list):
-            stack.extend(node)
-
-
-def _kind(data) -> str:
-    if data is None:
-        return "empty (null)"
-    return {str: "a text string", list: "a list", int: "a number", float: "a number",
-            bool: "a boolean"}.get(type(data), f"a {type(data).__name__}")
-
-
-def _short(problem: str) -> str:
-    """A parser's problem statement, which may quote the text (an alias name), kept short."""
-    return problem if len(problem) <= 80 else excerpt(problem)
+    return parse_text(text, _spec("schedule", noun), source)
