@@ -17,7 +17,8 @@ Policy (what ros2 launch does, plus failure handling):
   launch fails; one that exits 0 just ends, unless it has
   ``on_exit: shutdown``, which stops the others cleanly;
 * stopping sends SIGINT to every process group at once (the rig's sinks,
-  `contract.SINK_NODES`, only once the others have ended), SIGTERM to those
+  `contract.SINK_NODES`, only once the others have ended; a node still starting,
+  not in the graph yet, gets SIGTERM instead, see `ManagedProcess.escalate`), SIGTERM to those
   still alive ``sigterm_timeout`` s later, SIGKILL ``sigkill_timeout`` s after
   that (per process: launch-file attribute, else the launcher's default);
   needing SIGKILL counts as a failure.

@@ -166,12 +166,23 @@ class ManagedProcess:
         """
         last = self.signals_sent[-1] if self.signals_sent else None
         waited = now - self.last_signal_at
-        if last is None:
+        if last is None and self.starting():
+            # Still importing (not in the graph yet): Python would turn SIGINT into a
+            # KeyboardInterrupt traceback from inside some import. SIGTERM ends such a
+            # process silently, and one that already installed its handlers (rclpy's,
+            # bag_ros.StopSignal) stops on it as cleanly as on SIGINT.
+            self.send(signal.SIGTERM)
+        elif last is None:
             self.send(signal.SIGINT)
         elif last == "SIGINT" and (hurry or waited >= self.sigterm_timeout):
             self.send(signal.SIGTERM)
         elif last == "SIGTERM" and (hurry or waited >= self.sigkill_timeout):
             self.send(signal.SIGKILL)
+
+    def starting(self) -> bool:
+        """A node the launcher waits for that has not appeared in the graph yet."""
+        return (not self.up and self.spec.node is not None and self.spec.node.fqn is not None
+                and self.running())
 
     def given_up(self, now: float) -> bool:
         """SIGKILL was sent long enough ago: the process is stuck in the kernel."""

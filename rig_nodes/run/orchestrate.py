@@ -76,8 +76,12 @@ class RunResult:
                 "warnings": self.warnings}
 
 
-class RunInterrupted(RigError):
-    """Ctrl-C (or SIGTERM) ended `rig run` before it had a report to give."""
+class RunInterrupted(BaseException):
+    """Ctrl-C (or SIGTERM) ended `rig run` before it had a report to give.
+
+    A BaseException, as KeyboardInterrupt is: raised from the signal handler in the
+    middle of the analysis, it must not be taken for an error of the code it
+    interrupts (e.g. the bag reader's "damaged metadata" handling of Exception)."""
 
 
 class Interrupts:
@@ -94,10 +98,31 @@ class Interrupts:
         self.count = 0
         self.launch = None
         self._raise: str | None = None
+        self._pid = os.getpid()
+        self._held = False
+        self._pending = False
 
     def handler(self, signum, frame) -> None:
+        if os.getpid() != self._pid:
+            return      # a forked report child, before it ignores SIGINT: the parent acts
         self.count += 1
         if self._raise is not None:
+            if self._held:
+                self._pending = True
+                return
+            raise RunInterrupted(self._raise)
+
+    @contextmanager
+    def held(self):
+        """A Ctrl-C meanwhile acts when the block ends: raised inside a fork's at-fork
+        hooks (logging has some) the exception would be swallowed."""
+        self._held = True
+        try:
+            yield
+        finally:
+            self._held = False
+        if self._pending:
+            self._pending = False
             raise RunInterrupted(self._raise)
         if self.launch is not None:
             self.launch.request_stop(f"{signal.Signals(signum).name} received")
@@ -220,8 +245,8 @@ def run_rig(opts: RunOptions, stream=sys.stdout) -> RunResult:
     log_path = report_dir / "rig.log"
     _say(f"rig run {name}: schedule {schedule.label}, {sim_seconds:.0f} s of sim time, "
          f"{opts.model} model, ROS_DOMAIN_ID={domain}; node logs in {log_path}", stream)
-    run = _Run(opts, name, bag, report_dir, schedule, system, cfg, wall0, stream)
     interrupts = Interrupts()
+    run = _Run(opts, name, bag, report_dir, schedule, system, cfg, wall0, stream, interrupts)
     with interrupts.installed():
         with open(log_path, "w") as log:
             run.sim_wall, run.sim_time = _run_launch(description, domain, log, stream,
@@ -251,6 +276,7 @@ class _Run:
     cfg: Any
     wall0: float
     stream: Any
+    interrupts: Interrupts
     sim_time: float = 0.0
     sim_wall: float = 0.0
     partial: str | None = None
@@ -265,7 +291,8 @@ def _report(run: _Run) -> RunResult:
     _say(f"analysing the bag and writing the Rerun recording ... "
          f"({time.monotonic() - run.wall0:.1f} s)", run.stream)
     # The .rrd conversion reads the bag on its own: do it on the other core.
-    children = [(_in_child(_export, run.bag, run.rrd, run.system), f"writing {run.rrd}")]
+    with run.interrupts.held():
+        children = [(_in_child(_export, run.bag, run.rrd, run.system), f"writing {run.rrd}")]
     try:
         try:
             analysis = analyze_bag(run.bag, None, schedule=run.schedule)
@@ -276,8 +303,9 @@ def _report(run: _Run) -> RunResult:
             return _unanalysed(run, str(exc))      # too little recorded to analyse
         # The analysis plots are the slowest part of the report: draw them on the other
         # core too, while this process does the model's side.
-        children.append((_in_child(analysis.write, run.report_dir / "analysis", True),
-                         "writing the analysis report"))
+        with run.interrupts.held():
+            children.append((_in_child(analysis.write, run.report_dir / "analysis", True),
+                             "writing the analysis report"))
         return _compare_and_write(run, analysis, children)
     except BaseException:
         for child, _ in children:     # interrupted or failed: no orphan left drawing
