@@ -19,10 +19,6 @@ from pathlib import Path
 
 from rig_nodes.schedule.bounds import MAX_SCHEDULE_BYTES, MAX_YAML_NODES
 from rig_nodes.yaml_text import YamlSpec, parse_text, read_text
-# parse_yaml is not called here (the reader parses); it stays importable because
-# tests/unit/test_schedule_bounds.py patches it. The reader's own proof that an
-# oversized text is refused unparsed is in tests/unit/test_yaml_text.py.
-from rig_nodes.yaml_text import parse_yaml  # noqa: F401
 
 
 def _spec(kind: str, noun: str) -> YamlSpec:

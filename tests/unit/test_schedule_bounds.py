@@ -4,8 +4,8 @@ size and the limit, never echoing more than an excerpt, and the setpoint stays."
 import math
 
 import pytest
+import yaml
 
-import rig_nodes.schedule.text as text_module
 from rig_nodes.errors import ConfigError, RigError
 from rig_nodes.schedule import (REJECTED, SpeedController, load_limits, parse_command,
                                 parse_schedule, schedule_from_mapping)
@@ -47,9 +47,10 @@ HOLD = {"kind": "hold", "duration": 1}
 
 # --- schedule text ------------------------------------------------------------------
 def test_a_5_mb_goal_is_refused_unparsed_with_its_size_and_the_limit(settled, monkeypatch):
-    def no_parsing(text):
+    def no_parsing(*args):
         raise AssertionError("parsed a text over the size bound")
-    monkeypatch.setattr(text_module, "parse_yaml", no_parsing)
+    # Every YAML parse of the rig goes through a SafeLoader (rig_nodes/yaml_text.py).
+    monkeypatch.setattr(yaml.SafeLoader, "get_single_node", no_parsing)
     out = settled.run_yaml("x" * MB5, now=100.0)
     refused(settled, out, f"inline YAML: {MB5} bytes; a schedule is at most 65536 bytes "
                           "(64 KiB), refused unread")
