@@ -209,13 +209,22 @@ def test_unwritable_output_exits_2_naming_the_path(spawn, tmp_path):
     assert f"bag '{tmp_path / 'file' / 'bag'}': cannot be created" in recorder.stderr()
 
 
-def test_sigterm_also_closes_the_bag_whole(spawn, tmp_path):
+def test_sigterm_also_closes_the_bag_whole(spawn, tmp_path, rclpy_node, spin_until):
+    from rclpy.duration import Duration
+    from std_msgs.msg import String
     bag = tmp_path / "bag"
+    pub = rclpy_node.create_publisher(String, "/sigterm_test", 10)
     recorder = spawn.module("rig_nodes.nodes.recorder", "--ros-args", "-p", f"output:={bag}",
                             name="recorder")
-    recorder.wait_for_output("recording /rosout", stream="stderr")   # its own log topic
+    recorder.wait_for_output("recording /sigterm_test", stream="stderr", timeout=60)
+    spin_until(lambda: pub.get_subscription_count() > 0, what="the recorder matched",
+               watch=[recorder])
+    pub.publish(String(data="last words"))
+    # Acknowledged: in the recorder's hands, so a SIGTERM now must not lose it.
+    assert pub.wait_for_all_acked(Duration(seconds=30))
     os.killpg(recorder.pid, signal.SIGTERM)
     assert recorder.popen.wait(timeout=30) == 0
     assert "stopped by SIGTERM" in recorder.stderr()
     with BagReader(bag) as reader:
-        assert reader.complete and "/rosout" in reader.topics
+        assert reader.complete
+        assert reader.topics["/sigterm_test"].message_count == 1
