@@ -15,6 +15,7 @@ Timeouts here are safeguards against hanging tests, never speed assertions.
 from __future__ import annotations
 
 import os
+import re
 import shlex
 import signal
 import subprocess
@@ -81,6 +82,17 @@ class ChildProcess:
                             f"(safeguard timeout)\n{self.logs()}")
             time.sleep(0.02)
 
+    def wait_exit(self, timeout: float = 60.0) -> int:
+        """Wait for the process to exit by itself; its exit code (fails the test with the
+        logs after the safeguard ``timeout``, never a speed assertion)."""
+        deadline = time.monotonic() + timeout
+        while self.running():
+            if time.monotonic() > deadline:
+                pytest.fail(f"{self.describe()} did not exit within {timeout} s (safeguard)"
+                            f"\n{self.logs()}")
+            time.sleep(0.02)
+        return self.returncode
+
     def stop(self) -> int:
         """SIGINT, then SIGTERM, then SIGKILL to the whole process group; returns the exit code.
 
@@ -136,6 +148,29 @@ class ChildProcess:
             os.killpg(self.pid, sig)
         except ProcessLookupError:
             pass
+
+
+def alive(pid: int) -> bool:
+    """The process runs (a zombie, exited but not reaped, does not count)."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def still_running(pids: Mapping[str, int], grace: float = 15.0) -> list[str]:
+    """The labels of `pids` whose processes still run after up to `grace` s."""
+    deadline = time.monotonic() + grace
+    while any(alive(p) for p in pids.values()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return [label for label, pid in pids.items() if alive(pid)]
+
+
+def launched_pids(launcher_output: str) -> dict[str, int]:
+    """{node label: pid} from the launcher's "[launch] started NAME (pid N)" lines."""
+    return {m.group(1): int(m.group(2)) for m in
+            re.finditer(r"\[launch\] started (\w+) \(pid (\d+)\)", launcher_output)}
 
 
 class Spawner:

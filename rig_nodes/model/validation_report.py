@@ -452,7 +452,7 @@ def render_markdown(r: ValidationReport) -> str:
               f"what a Timoshenko tube cannot match in an Euler-Bernoulli beam: its shear "
               f"flexibility softens S-bending relative to translation.",
               "- The paper's pinned LPT shaft (Eq. 8, chord on the bearing line, in parallel "
-              f"with B2/B5) stores exactly the energy of two springs 3EI/a³ at its pins: "
+              "with B2/B5) stores exactly the energy of two springs 3EI/a³ at its pins: "
               + (", ".join(f"{k} +{v:.4g} N/m" for k, v in added.items())
                  + f" are added to the FE bearings (LPT rotor rigid): mapping `{m['lpt_shaft']}`."
                  if added else f"mapping `{m['lpt_shaft']}`: the config's bearings in series with "

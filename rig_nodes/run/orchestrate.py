@@ -111,6 +111,8 @@ class Interrupts:
                 self._pending = True
                 return
             raise RunInterrupted(self._raise)
+        if self.launch is not None:
+            self.launch.request_stop(f"{signal.Signals(signum).name} received")
 
     @contextmanager
     def held(self):
@@ -124,8 +126,6 @@ class Interrupts:
         if self._pending:
             self._pending = False
             raise RunInterrupted(self._raise)
-        if self.launch is not None:
-            self.launch.request_stop(f"{signal.Signals(signum).name} received")
 
     def raise_from_now(self, why: str) -> None:
         self._raise = why

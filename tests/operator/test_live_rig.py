@@ -22,12 +22,11 @@ import os
 import re
 import signal
 import subprocess
-import time
 from pathlib import Path
 
 import pytest
 from readme_commands import read_readme
-from ros_processes import Spawner
+from ros_processes import Spawner, launched_pids, still_running
 
 from rig_nodes.paths import REPO_ROOT
 from rig_nodes.ros_env import ros_environment
@@ -60,8 +59,7 @@ class LiveRig:
         return self.launch.logs()
 
     def node_pids(self) -> dict[str, int]:
-        return {m.group(1): int(m.group(2)) for m in
-                re.finditer(r"\[launch\] started (\w+) \(pid (\d+)\)", self.launch.stderr())}
+        return launched_pids(self.launch.stderr())
 
     def rig(self, *args: str, timeout: float = SAFEGUARD_S) -> subprocess.CompletedProcess:
         """A second shell: `./rig ARGS` as its own process on the rig's domain."""
@@ -162,14 +160,11 @@ def test_ctrl_c_stops_the_rig_cleanly_with_a_readable_bag(live):
     assert set(pids) == {"simulator", "speed_command", "analyzer", "recorder",
                          "rerun_bridge"}, live.logs()
     os.killpg(live.launch.pid, signal.SIGINT)     # what a terminal's Ctrl-C does
-    code = live.launch.popen.wait(timeout=SAFEGUARD_S)
+    code = live.launch.wait_exit(SAFEGUARD_S)
     err = live.launch.stderr()
     assert code == 130, live.logs()
     assert "Traceback" not in err + live.launch.stdout(), live.logs()
-    deadline = time.monotonic() + 10
-    while any(_alive(pid) for pid in pids.values()) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert not [label for label, pid in pids.items() if _alive(pid)]
+    assert not still_running(pids)
 
     from rosbags.rosbag2 import Reader
     with Reader(live.bag) as reader:
@@ -185,10 +180,3 @@ def test_ctrl_c_stops_the_rig_cleanly_with_a_readable_bag(live):
             if (firsts[t] - start) * 1e-9 > 0.15}
     assert not late, late
 
-
-def _alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as fh:
-            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except FileNotFoundError:
-        return False

@@ -21,6 +21,7 @@ import time
 from pathlib import Path
 
 import pytest
+from ros_processes import alive, launched_pids, still_running
 
 from rig_nodes.paths import REPO_ROOT
 
@@ -50,24 +51,8 @@ def json_result(child) -> dict:
     return json.loads(text[text.index("{"):])
 
 
-def node_pids(text: str) -> dict[str, int]:
-    return {m.group(1): int(m.group(2)) for m in
-            re.finditer(r"\[launch\] started (\w+) \(pid (\d+)\)", text)}
-
-
-def alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as fh:
-            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except FileNotFoundError:
-        return False
-
-
 def assert_no_node_left(pids: dict[str, int]) -> None:
-    deadline = time.monotonic() + 15
-    while any(alive(p) for p in pids.values()) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert not [label for label, pid in pids.items() if alive(pid)]
+    assert not still_running(pids)
 
 
 def assert_bag_opens(bag: Path) -> int:
@@ -78,7 +63,7 @@ def assert_bag_opens(bag: Path) -> int:
 
 def ctrl_c(child) -> int:
     os.killpg(child.pid, signal.SIGINT)           # what a terminal's Ctrl-C does
-    return child.popen.wait(timeout=SAFEGUARD_S)
+    return child.wait_exit(SAFEGUARD_S)
 
 
 @pytest.mark.parametrize("case", ["1s", "5s", "dwell", "coastdown"])
@@ -89,7 +74,7 @@ def test_short_and_steady_runs_are_analysed_with_default_options(spawn, tmp_path
         (tmp_path / "dwell.yaml").write_text(DWELL_YAML)
         args = ["--schedule", str(tmp_path / "dwell.yaml")]
     child, out = rig_run(spawn, tmp_path, case, *args)
-    code = child.popen.wait(timeout=SAFEGUARD_S)
+    code = child.wait_exit(SAFEGUARD_S)
     assert code == 0, child.logs()
     assert "Traceback" not in child.stderr()
     result = json_result(child)
@@ -126,7 +111,7 @@ def test_ctrl_c_of_rig_run(spawn, tmp_path, phase):
     err = child.stderr()
     assert code == 130, child.logs()
     assert "Traceback" not in err + child.stdout(), child.logs()
-    assert_no_node_left(node_pids(log.read_text()))
+    assert_no_node_left(launched_pids(log.read_text()))
     if phase == "start-up":
         assert "rig run: interrupted: Ctrl-C during start-up" in err
         return
@@ -146,11 +131,11 @@ def test_ctrl_c_of_rig_launch(spawn, tmp_path, phase):
     child = spawn([RIG, "launch", f"bag:={bag}", "viz:=false"], name="rig-launch")
     child.wait_for_output("[launch] started recorder" if phase == "start-up" else
                           "[launch] rig ready", timeout=SAFEGUARD_S, stream="stderr")
-    pids = node_pids(child.stderr())
+    pids = launched_pids(child.stderr())
     code = ctrl_c(child)
     assert code == 130, child.logs()
     assert "Traceback" not in child.stderr() + child.stdout(), child.logs()
-    assert_no_node_left(node_pids(child.stderr()) | pids)
+    assert_no_node_left(launched_pids(child.stderr()) | pids)
     if phase == "mid-run":
         assert assert_bag_opens(bag) > 0
 
@@ -159,7 +144,7 @@ def test_a_batch_launch_ends_by_itself(spawn, tmp_path):
     bag = tmp_path / "bag"
     child = spawn([RIG, "launch", "schedule:=runup", "realtime:=false", f"bag:={bag}",
                    "viz:=false"], name="rig-launch")
-    code = child.popen.wait(timeout=SAFEGUARD_S)
+    code = child.wait_exit(SAFEGUARD_S)
     err = child.stderr()
     assert code == 0, child.logs()
     assert "simulator ended (exit code 0); on_exit: shutdown" in err
@@ -190,7 +175,7 @@ def test_launch_wait_ready_returns_when_ready_and_the_rig_answers(tmp_path, ros_
             time.sleep(0.05)
     screen = (tmp_path / "log" / "screen.log").read_text()
     assert not alive(pid)
-    assert_no_node_left(node_pids(screen))
+    assert_no_node_left(launched_pids(screen))
     assert "[launch] all 3 processes ended cleanly" in screen
 
 
@@ -206,4 +191,4 @@ def test_launch_wait_ready_names_what_did_not_come_up(tmp_path, ros_env):
     assert "not in the ROS graph after 0.5 s: simulator (/rig/simulator)" in done.stderr \
         or "not wired up" in done.stderr, done.stderr
     screen = (tmp_path / "log" / "screen.log").read_text()
-    assert_no_node_left(node_pids(screen))
+    assert_no_node_left(launched_pids(screen))

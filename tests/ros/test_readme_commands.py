@@ -311,20 +311,11 @@ def argv_of(form: Form, bag: Path, work: Path) -> list[str]:
     return [str(PROGRAMS[form.argv[0]]), *(values.get(a, a) for a in form.argv[1:])]
 
 
-def finish(child: ChildProcess, safeguard: float) -> int:
-    deadline = time.monotonic() + safeguard
-    while child.running():
-        if time.monotonic() > deadline:
-            pytest.fail(f"{child.describe()} did not exit within {safeguard} s (safeguard)")
-        time.sleep(0.05)
-    return child.returncode
-
-
 def interrupt(child: ChildProcess) -> int:
     """Ctrl-C: SIGINT to the process group, as a terminal sends it; its exit status."""
     os.killpg(child.pid, signal.SIGINT)
     child.signals_sent.append("SIGINT")
-    return finish(child, STOP_SAFEGUARD_S)
+    return child.wait_exit(STOP_SAFEGUARD_S)
 
 
 def check_result(form: Form, child: ChildProcess, code: int, work: Path, bag: Path) -> None:
@@ -476,7 +467,7 @@ def test_runs_standalone(form: Form, request, spawn, work, bag, repo_outputs):
             watch=[child])
         code = interrupt(child)
     else:
-        code = finish(child, RUN_SAFEGUARD_S)
+        code = child.wait_exit(RUN_SAFEGUARD_S)
     check_result(form, child, code, work, bag)
 
 
@@ -497,7 +488,7 @@ def test_runs_on_the_live_rig(form: Form, request, rig, spawn, work, bag, repo_o
                 if target and "-o" not in form.argv:     # bags/rig_<date>-<time>
                     repo_outputs.append(Path(target.group(1)))
         else:
-            code = finish(child, LIVE_SAFEGUARD_S)
+            code = child.wait_exit(LIVE_SAFEGUARD_S)
         check_result(form, child, code, work, bag)
         assert rig.running(), f"the rig stopped during {form.command.text!r}"
 

@@ -6,23 +6,12 @@ from __future__ import annotations
 
 import os
 import signal
-import time
 
 import pytest
 
 from speed_rig import FAST, LONG_YAML, NODE, RPM, Rig, rig_cli
 
 EXIT_SAFEGUARD_S = 60.0
-
-
-def finish(child) -> int:
-    """Wait for a CLI process to exit (safeguard timeout, never a speed assertion)."""
-    deadline = time.monotonic() + EXIT_SAFEGUARD_S
-    while child.running():
-        if time.monotonic() > deadline:
-            pytest.fail(f"{child.describe()} did not exit\n{child.logs()}")
-        time.sleep(0.05)
-    return child.returncode
 
 
 def ctrl_c(child) -> None:
@@ -61,7 +50,7 @@ def test_ctrl_c_while_waiting_for_the_node_sends_nothing(spawn, long_file):
     cli.wait_for_output("rig schedule: waiting for the speed node (action "
                         "/nobody/run_schedule, up to 60 s)")
     ctrl_c(cli)
-    assert finish(cli) == 130, cli.logs()
+    assert cli.wait_exit(EXIT_SAFEGUARD_S) == 130, cli.logs()
     assert cli.stdout().splitlines()[-1] == "rig schedule: interrupted, nothing sent"
     assert cli.stdout().count("\n") == 2 and cli.stderr() == ""
 
@@ -72,7 +61,7 @@ def test_ctrl_c_while_running_cancels_on_the_node_in_one_line(rig, spawn, long_f
     rig.wait(lambda: rig.setpoints[-1][1] > 0.0, "LP moving")
     mark = len(rig.states)
     ctrl_c(cli)
-    assert finish(cli) == 130, cli.logs()
+    assert cli.wait_exit(EXIT_SAFEGUARD_S) == 130, cli.logs()
     assert cli.stderr() == "", cli.logs()
     [line] = lines_after_progress(cli.stdout())
     assert line.startswith("rig schedule: interrupted: schedule 'long': aborted (goal "
@@ -114,7 +103,7 @@ def test_pause_resume_abort_from_another_process_while_rig_schedule_runs(rig, sp
     assert reply.success and "aborted (abort requested)" in reply.message
     aborted = rig.state_with("aborted (abort requested)", after=mark)
     assert aborted.state == "aborted" and aborted.lp_setpoint_rpm * RPM > held[0]
-    assert finish(cli) == 1, cli.logs()
+    assert cli.wait_exit(EXIT_SAFEGUARD_S) == 1, cli.logs()
     out = cli.stdout()
     assert "failed: schedule 'long': aborted (abort requested) at" in out
     assert " %  t = " in out and cli.stderr() == ""

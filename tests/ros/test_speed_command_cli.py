@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import os
 import signal
-import time
 
 from pathlib import Path
 
-import pytest
 
 from rig_nodes.ros_env import venv_python
 
@@ -30,19 +28,9 @@ def rig_cli(spawn, *args, name="rig"):
     return spawn([Path(venv_python()).parent / "rig", *args], name=name)
 
 
-def finish(child) -> int:
-    """Wait for a CLI process to exit (safeguard timeout, never a speed assertion)."""
-    deadline = time.monotonic() + EXIT_SAFEGUARD_S
-    while child.running():
-        if time.monotonic() > deadline:
-            pytest.fail(f"{child.describe()} did not exit\n{child.logs()}")
-        time.sleep(0.05)
-    return child.returncode
-
-
 def test_rig_speed_without_a_node_says_so(spawn):
     cli = rig_cli(spawn, "speed", "--lp", "600", "--timeout", "1", "--namespace", "/nobody")
-    assert finish(cli) == 2, cli.logs()
+    assert cli.wait_exit(EXIT_SAFEGUARD_S) == 2, cli.logs()
     assert ("rig speed: error: no speed node is running: found no subscriber of "
             "/nobody/speed_command within 1 s") in cli.stderr()
 
@@ -51,21 +39,21 @@ def test_rig_speed_commands_are_acknowledged(spawn):
     node = spawn.module(NODE, "--ros-args", *FAST, name="speed_command")
     cli = rig_cli(spawn, "speed", "--lp", "600", "--hp", "900", "--rate", "300", "--wait",
                   "--timeout", "30")
-    assert finish(cli) == 0, cli.logs()
+    assert cli.wait_exit(EXIT_SAFEGUARD_S) == 0, cli.logs()
     out = cli.stdout()
     assert "speed command [600, 900, 300]: accepted, ramping to LP 600 r/min, HP 900 r/min in " \
            "2 s" in out
     assert "speed command [600, 900, 300]: reached LP 600 r/min, HP 900 r/min" in out
 
     bad = rig_cli(spawn, "speed", "--lp", "3500", "--timeout", "30", name="rig_bad")
-    assert finish(bad) == 1, bad.logs()
+    assert bad.wait_exit(EXIT_SAFEGUARD_S) == 1, bad.logs()
     assert "rig speed: speed command [3500]: rejected: lp ends at 3500 r/min inside forbidden " \
            "band [3350, 3705] r/min" in bad.stdout()
 
     # a rate without --hp: HP = the node's hp_ratio (1.5) x LP
     ratio = rig_cli(spawn, "speed", "--lp", "1200", "--rate", "300", "--timeout", "30",
                     name="rig_ratio")
-    assert finish(ratio) == 0, ratio.logs()
+    assert ratio.wait_exit(EXIT_SAFEGUARD_S) == 0, ratio.logs()
     assert "speed command [1200, 1800, 300]: accepted" in ratio.stdout()
     assert node.running()
 
@@ -75,7 +63,7 @@ def test_rig_schedule_prints_progress_and_ctrl_c_cancels(spawn, tmp_path):
     quick = tmp_path / "quick.yaml"
     quick.write_text(QUICK_YAML)
     cli = rig_cli(spawn, "schedule", str(quick), "--timeout", "30")
-    assert finish(cli) == 0, cli.logs()
+    assert cli.wait_exit(EXIT_SAFEGUARD_S) == 0, cli.logs()
     out = cli.stdout()
     assert " %  t = " in out and "LP " in out                     # feedback lines
     assert "done: schedule 'quick': done after 2.5 s" in out
@@ -85,7 +73,7 @@ def test_rig_schedule_prints_progress_and_ctrl_c_cancels(spawn, tmp_path):
     run = rig_cli(spawn, "schedule", str(long), "--timeout", "30", name="rig_long")
     run.wait_for_output(" %  t = ", timeout=30.0)
     os.kill(run.pid, signal.SIGINT)                               # the operator's Ctrl-C
-    assert finish(run) == 130, run.logs()                         # one line, no traceback
+    assert run.wait_exit(EXIT_SAFEGUARD_S) == 130, run.logs()                         # one line, no traceback
     assert run.stdout().splitlines()[-1].startswith(
         "rig schedule: interrupted: schedule 'long': aborted (goal canceled)")
     assert run.stderr() == ""
