@@ -172,14 +172,15 @@ class TrackBuilder:
 
     def line_to(self, duration: float, rpm: float, seg: int) -> None:
         """Linear piece of `duration` seconds ending at `rpm`."""
-        where = self._segments[seg].where
+        where, detail = self._segments[seg].where, self._segments[seg].detail
         if len(self._pieces) >= MAX_PIECES:
             raise ConfigError(f"{where}: more than {MAX_PIECES} linear pieces once sequences "
                               f"are expanded; at most {MAX_PIECES}")
         if self.t + duration > MAX_DURATION_S:
-            raise ConfigError(f"{where}: the schedule would run past {self.t + duration:g} s; "
-                              f"a schedule lasts at most {MAX_DURATION_S:g} s "
-                              f"({MAX_DURATION_S / 3600:g} h)")
+            # The segment's own words (its speeds, rate or duration) say what to change.
+            raise ConfigError(f"{where} ({detail}): the schedule would run past "
+                              f"{self.t + duration:g} s; a schedule lasts at most "
+                              f"{MAX_DURATION_S:g} s ({MAX_DURATION_S / 3600:g} h)")
         self.t += duration
         self.rpm = rpm
         self._times.append(self.t)

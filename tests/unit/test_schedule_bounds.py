@@ -202,3 +202,11 @@ def test_messages_are_cut_to_the_safety_net():
     cut = bounded("m" * 10 * MAX_MESSAGE_CHARS)
     assert len(cut) <= MAX_MESSAGE_CHARS and cut.endswith("... (10000 characters)")
     assert bounded("short") == "short"
+
+
+def test_a_too_long_ramp_is_named_by_its_speeds_and_rate():
+    # 1000 -> 2000 r/min at 1e-300 r/min/s would take 1e303 s: the message must say which
+    # numbers make it so, not only that it is long.
+    with pytest.raises(ConfigError, match=r"lp\.segments\[0\] \(ramp 300 -> 2000 r/min at "
+                                          r"1e-300 r/min/s\): the schedule would run past"):
+        schedule_from_mapping(lp([{"kind": "ramp", "to": 2000, "rate": 1e-300}]), "")
