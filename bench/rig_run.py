@@ -31,7 +31,7 @@ def main():
             raise SystemExit(f"rig run failed:\n{proc.stderr[-3000:]}")
         result = json.loads(proc.stdout)
     for line in proc.stderr.splitlines():
-        if "rig up" in line or "done in" in line or "analysing" in line:
+        if "rig ready" in line or "done in" in line or "analysing" in line:
             print(line.strip())
     sim = result["sim_time_s"]
     print(f"rig run: {sim:.1f} s of sim time in {wall:.2f} s wall (process start included), "

@@ -329,8 +329,11 @@ def run(node: SimulatorNode) -> None:
         if rclpy.ok():
             raise
         return                      # the context went away between a check and a publish
+    wall = time.monotonic() - node.wall_start
     node.get_logger().info(f"done: {node.sim.time:.3f} s of sim time, "
-                           f"{node.sequence['probes']} blocks")
+                           f"{node.sequence['probes']} blocks, in {wall:.3f} s "
+                           f"({(node.sim.time - node.sim_start) / max(wall, 1e-9):.1f}x real "
+                           "time)")
 
 
 def spin_quietly(executor) -> None:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import signal
 
 import numpy as np
@@ -158,6 +159,7 @@ class Progress:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.sim_time = 0.0
+        self.last_clock_wall = 0.0
         self.first_clock: tuple[float, float] | None = None   # (sim s, wall s) first seen
         self.speeds_rpm: tuple[float, float] | None = None
         self.track_time = -1.0        # stamp of the latest order-track estimate
@@ -169,17 +171,25 @@ class Progress:
 
     def _on_clock(self, msg) -> None:
         self.sim_time = msg.clock.sec + msg.clock.nanosec * 1e-9
+        self.last_clock_wall = time.monotonic()
         if self.first_clock is None:
-            self.first_clock = (self.sim_time, time.monotonic())
+            self.first_clock = (self.sim_time, self.last_clock_wall)
+
+    def real_time_factor(self, now: float | None = None) -> float | None:
+        """Sim seconds per wall second over the /clock seen here (None before two ticks):
+        from this process's first tick, since it may join after the simulator started."""
+        if self.first_clock is None or self.sim_time <= self.first_clock[0]:
+            return None
+        end = self.last_clock_wall if now is None else now
+        return (self.sim_time - self.first_clock[0]) / max(end - self.first_clock[1], 1e-9)
 
     def line(self, sim_seconds: float) -> str | None:
         """The progress line, once sim time has been seen to advance (None before):
         the real-time factor counts from this process's first /clock, since it may
         join after the simulator started."""
-        if self.first_clock is None or self.sim_time <= self.first_clock[0]:
+        rtf = self.real_time_factor(time.monotonic())
+        if rtf is None:
             return None
-        rtf = (self.sim_time - self.first_clock[0]) / max(time.monotonic()
-                                                          - self.first_clock[1], 1e-9)
         speeds = "LP       - r/min   HP       - r/min" if self.speeds_rpm is None else \
             f"LP {self.speeds_rpm[0]:7.1f} r/min   HP {self.speeds_rpm[1]:7.1f} r/min"
         return f"  sim {self.sim_time:6.1f} / {sim_seconds:.1f} s   {speeds}   {rtf:5.1f}x real time"
@@ -429,9 +439,17 @@ def _run_launch(description, domain: int, log, stream, sim_seconds: float,
             if sim.returncode != 0:
                 raise RigError(f"the simulator failed (exit code {sim.returncode}); see the "
                                f"node logs")
-            sim_time = sim_time or sim_seconds
-            _say(f"  sim {sim_time:.1f} s done in {wall:.1f} s ({sim_time / wall:.1f}x real "
-                 f"time)", stream)
+            # The simulator's own account (a batch run can be over before this process
+            # has even discovered /clock), else what this process saw of it.
+            done = _simulator_done(log)
+            if done is not None:
+                sim_time, wall = done
+            else:
+                sim_time = sim_time or sim_seconds
+                rtf = progress.real_time_factor()
+                wall = sim_time / rtf if rtf else wall
+            _say(f"  sim {sim_time:.1f} s done in {wall:.1f} s "
+                 f"({sim_time / max(wall, 1e-9):.1f}x real time)", stream)
             _wait_for_analyzer(launch, progress, sim_time, stream, interrupts)
             _say("  stopping the rig", stream)
         finally:
@@ -443,6 +461,20 @@ def _run_launch(description, domain: int, log, stream, sim_seconds: float,
     if failed and not interrupts.count:
         raise RigError("; ".join(f"{r.label} {r.reason}" for r in failed))
     return wall, sim_time
+
+
+_SIM_DONE = re.compile(r"\[simulator\] .*: done: ([\d.]+) s of sim time, \d+ blocks, "
+                       r"in ([\d.]+) s")
+
+
+def _simulator_done(log) -> tuple[float, float] | None:
+    """(sim s, wall s) from the simulator's "done:" line in the rig log, if it is there."""
+    log.flush()
+    for line in reversed(Path(log.name).read_text(errors="replace").splitlines()):
+        match = _SIM_DONE.search(line)
+        if match:
+            return float(match.group(1)), float(match.group(2))
+    return None
 
 
 def _wait_for_analyzer(launch, progress, sim_time: float, stream,

@@ -129,7 +129,8 @@ def test_batch_run_comes_up_prefixes_output_and_ends_with_the_simulator(launcher
     # count shows the launch file's block_size won over the parameter file's.
     blocks = round(BATCH_SIM_S * SAMPLE_RATE_HZ / 1000)
     assert re.search(rf"^\[simulator\] \[INFO\] \[[\d.]+\] \[rig\.simulator\]: done: "
-                     rf"{BATCH_SIM_S:.3f} s of sim time, {blocks} blocks$", err, re.M), err
+                     rf"{BATCH_SIM_S:.3f} s of sim time, {blocks} blocks, in [\d.]+ s "
+                     rf"\([\d.]+x real time\)$", err, re.M), err
     assert re.search(r"^\[speed_command\] \[INFO\] \[[\d.]+\] \[rig\.speed_command\]: ready:",
                      err, re.M), err
     # Nothing unprefixed: no stray output of the launcher's own ROS graph watcher either.
