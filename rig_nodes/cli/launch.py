@@ -76,11 +76,11 @@ def run(args) -> int:
                                   DEFAULT_SIGTERM_TIMEOUT), low=0, high=3600, unit="s"),
         "sigkill_timeout": number("--sigkill-timeout", _or(args.sigkill_timeout,
                                   DEFAULT_SIGKILL_TIMEOUT), low=0, high=3600, unit="s")}
+    up_timeout = number("--up-timeout", _or(args.up_timeout, DEFAULT_UP_TIMEOUT), low=0,
+                        high=86400, unit="s")
     launch = Launch(description, env=env, log_dir=args.log_dir, **timeouts)
     if args.dry_run:
         return print_commands(launch)
-    up_timeout = number("--up-timeout", _or(args.up_timeout, DEFAULT_UP_TIMEOUT), low=0,
-                        high=86400, unit="s")
     if args.wait_ready:
         from rig_nodes.cli._background import start_and_wait_ready
         return start_and_wait_ready(_foreground_argv(args), env, up_timeout or

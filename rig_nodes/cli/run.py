@@ -39,7 +39,9 @@ def run(args):
         require_display("--viewer")
     opts = RunOptions(
         schedule=args.schedule, rotor_config=args.config, model=args.model,
-        duration_s=v.non_negative("--duration", args.duration, "s"), realtime=args.realtime,
+        # At most a day of sim time, as a schedule (rig_nodes/schedule/bounds.py).
+        duration_s=v.number("--duration", args.duration, low=0.0, high=86400.0, unit="s"),
+        realtime=args.realtime,
         viewer=args.viewer, seed=v.number("--seed", args.seed, low=0, high=2**31 - 1,
                                           integer=True),
         report_dir=args.output, bag=args.bag,

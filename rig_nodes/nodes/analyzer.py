@@ -107,24 +107,29 @@ class AnalyzerParams:
 
 
 def parse_params(raw: dict) -> AnalyzerParams:
-    """Validated node parameters; a bad one raises RigError naming it."""
+    """Validated node parameters; a bad one raises RigError naming it. Every one has an
+    upper bound as well: a value beyond what a shaft, a filter or an operator can use is
+    a typo, not a wish (1e300 would otherwise be taken)."""
     orders = parse_orders(raw["orders"], "orders")
-    bandwidth = v.non_negative("bandwidth_hz", raw["bandwidth_hz"], "Hz")
-    lag = v.number("lag_s", raw["lag_s"], unit="s")
+    bandwidth = v.number("bandwidth_hz", raw["bandwidth_hz"], low=0.0, high=100.0, unit="Hz")
+    lag = v.number("lag_s", raw["lag_s"], low=-1.0, high=60.0, unit="s")
     if lag < 0 and lag != -1:
         raise v.fail("lag_s", lag, "must be >= 0 s, or -1 for one settling time")
     return AnalyzerParams(
         orders=orders, bandwidth_hz=bandwidth or None,
-        sweep_rate_rpm_per_s=v.non_negative("sweep_rate_rpm_per_s", raw["sweep_rate_rpm_per_s"],
-                                            "r/min/s"),
+        sweep_rate_rpm_per_s=v.number("sweep_rate_rpm_per_s", raw["sweep_rate_rpm_per_s"],
+                                      low=0.0, high=1e5, unit="r/min/s"),
         lag_s=None if lag == -1 else lag,
-        output_rate_hz=v.positive("output_rate_hz", raw["output_rate_hz"], "Hz"),
-        max_shaft_rpm=v.positive("max_shaft_rpm", raw["max_shaft_rpm"], "r/min"),
+        output_rate_hz=v.number("output_rate_hz", raw["output_rate_hz"], low=0.0,
+                                low_open=True, high=1000.0, unit="Hz"),
+        max_shaft_rpm=v.number("max_shaft_rpm", raw["max_shaft_rpm"], low=0.0, low_open=True,
+                               high=100000.0, unit="r/min"),
         low_snr_phase_deg=v.number("low_snr_phase_deg", raw["low_snr_phase_deg"], low=0.0,
                                    high=90.0, low_open=True, unit="deg"),
-        idle_flush_s=v.positive("idle_flush_s", raw["idle_flush_s"], "s"),
-        diagnostics_period_s=v.positive("diagnostics_period_s", raw["diagnostics_period_s"],
-                                        "s"),
+        idle_flush_s=v.number("idle_flush_s", raw["idle_flush_s"], low=0.0, low_open=True,
+                              high=3600.0, unit="s"),
+        diagnostics_period_s=v.number("diagnostics_period_s", raw["diagnostics_period_s"],
+                                      low=0.01, high=3600.0, unit="s"),
         queue_depth=v.number("queue_depth", raw["queue_depth"], low=1, high=100000,
                              integer=True))
 

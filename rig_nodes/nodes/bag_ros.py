@@ -170,10 +170,13 @@ class StopSignal:
         return self._event.wait(timeout)
 
 
-def init(argv: list[str] | None):
-    """rclpy.init without rclpy's signal handlers (StopSignal handles them)."""
+def init(argv: list[str] | None, program: str = "rig") -> bool:
+    """rclpy.init without rclpy's signal handlers (StopSignal handles them); False after
+    one error line when rcl refuses the arguments (`rig_nodes.nodes.startup`)."""
     from rclpy.signals import SignalHandlerOptions
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+
+    from rig_nodes.nodes import startup
+    return startup.init(program, argv, signal_handler_options=SignalHandlerOptions.NO)
 
 
 def spin_until_stopped(program: str, argv: list[str] | None, make_node: Callable,
@@ -181,14 +184,19 @@ def spin_until_stopped(program: str, argv: list[str] | None, make_node: Callable
                        period: float = 0.1) -> int:
     """The main loop the rig's data nodes share: spin until SIGINT/SIGTERM, then
     ``finish(node, signal_name)`` (closing files, publishing what is held back)
-    returns the exit status. Bad parameters (RigError while making the node): one
-    line on stderr, exit 2."""
+    returns the exit status. Bad arguments or parameters (rcl's refusal, a RigError
+    while making the node): one line on stderr, exit 2."""
     from rclpy.executors import SingleThreadedExecutor
-    init(sys.argv if argv is None else argv)
+
+    from rig_nodes.nodes import startup
+    if not init(sys.argv if argv is None else argv, program):
+        return 2
     stop = StopSignal()
     node = None
     try:
-        node = make_node()
+        node = startup.make_node(program, make_node)
+        if node is None:
+            return 2
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         while not stop.is_set():

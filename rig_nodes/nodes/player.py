@@ -123,7 +123,8 @@ def main(argv: list[str] | None = None, *, program: str = NODE_NAME,
     """Play the bag (once, or until stopped with loop); 0 on success (``exit_by_signal``:
     128 + the number of the signal that stopped it), 2 on bad input."""
     ensure_ros_environment()
-    bag_ros.init(sys.argv if argv is None else argv)
+    if not bag_ros.init(sys.argv if argv is None else argv, program):
+        return 2
     stop = bag_ros.StopSignal()
     node = None
     try:

@@ -82,7 +82,7 @@ from rig_nodes.nodes import bag_ros
 from rig_nodes.nodes.readiness import Readiness
 from rig_nodes.paths import BAGS_DIR
 from rig_nodes.ros_env import ensure_ros_environment
-from rig_nodes.validation import choice, non_negative, number, positive
+from rig_nodes.validation import choice, number
 
 DRAIN_LIMIT = 256   # per subscription and wake-up; then let timers (flush, diagnostics) run
 #: Sim time: a message is stored in send order this long after it was received, s.
@@ -119,11 +119,15 @@ def parse_config(values: dict, option: Callable[[str], str] = str) -> RecorderCo
         topics=bag_ros.topic_names(option("topics"), values.get("topics")),
         compression=choice(option("compression"), values.get("compression", "none"),
                            COMPRESSIONS),
-        chunk_interval=positive("chunk_interval", values.get("chunk_interval", 0.5), "s"),
-        fsync_interval=non_negative("fsync_interval", values.get("fsync_interval", 1.0), "s"),
-        discovery_period=positive("discovery_period", values.get("discovery_period", 0.5), "s"),
-        diagnostics_period=positive("diagnostics_period",
-                                    values.get("diagnostics_period", 1.0), "s"),
+        # Upper bounds: what a kill -9 may lose, how stale discovery and health may get.
+        chunk_interval=number("chunk_interval", values.get("chunk_interval", 0.5), low=0.0,
+                              low_open=True, high=60.0, unit="s"),
+        fsync_interval=number("fsync_interval", values.get("fsync_interval", 1.0), low=0.0,
+                              high=60.0, unit="s"),
+        discovery_period=number("discovery_period", values.get("discovery_period", 0.5),
+                                low=0.01, high=60.0, unit="s"),
+        diagnostics_period=number("diagnostics_period", values.get("diagnostics_period", 1.0),
+                                  low=0.01, high=3600.0, unit="s"),
         queue_depth=number("queue_depth", values.get("queue_depth", 1000), low=1,
                            high=1_000_000, integer=True))
 

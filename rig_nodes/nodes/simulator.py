@@ -51,6 +51,7 @@ from rig_nodes.model.config import load_rotor_config  # noqa: E402
 from rig_nodes.model.modal import RAD_S_PER_RPM  # noqa: E402
 from rig_nodes.model.registry import build_model, model_names  # noqa: E402
 from rig_nodes.model.unbalance import default_unbalances  # noqa: E402
+from rig_nodes.nodes import startup  # noqa: E402
 from rig_nodes.nodes.readiness import Readiness  # noqa: E402
 from rig_nodes.msgs import stamp_fields  # noqa: E402
 from rig_nodes.msgs import SampleBlockEncoder  # noqa: E402
@@ -156,8 +157,11 @@ class SimulatorNode(Node):
             raise v.fail("realtime", p["realtime"], "must be true or false")
         p["realtime_rate"] = v.number("realtime_rate", p["realtime_rate"], low=1e-3, high=1e4)
         p["duration_s"] = v.non_negative("duration_s", p["duration_s"], "s")
-        p["schedule_tail_s"] = v.non_negative("schedule_tail_s", p["schedule_tail_s"], "s")
-        p["max_speed_rpm"] = v.positive("max_speed_rpm", p["max_speed_rpm"], "r/min")
+        p["schedule_tail_s"] = v.number("schedule_tail_s", p["schedule_tail_s"], low=0.0,
+                                        high=3600.0, unit="s")
+        # The virtual drive's hard limit: no aero-engine shaft turns 100 000 r/min.
+        p["max_speed_rpm"] = v.number("max_speed_rpm", p["max_speed_rpm"], low=0.0,
+                                      low_open=True, high=100000.0, unit="r/min")
         p["ack_every_blocks"] = v.number("ack_every_blocks", p["ack_every_blocks"], low=1,
                                          high=DATA_QOS.depth // 2, integer=True)
         p["diagnostics_period_s"] = v.positive("diagnostics_period_s", p["diagnostics_period_s"], "s")
@@ -345,13 +349,12 @@ def spin_quietly(executor) -> None:
 
 
 def main(argv=None) -> int:
-    rclpy.init(args=argv if argv is not None else sys.argv)
+    if not startup.init(NODE_NAME, argv):
+        return 2
     node = executor = spinner = None
     try:
-        try:
-            node = SimulatorNode()
-        except RigError as exc:
-            print(f"simulator: error: {exc}", file=sys.stderr)
+        node = startup.make_node(NODE_NAME, SimulatorNode)
+        if node is None:
             return 2
         # Callbacks (setpoints) on their own thread, so the sample loop never waits
         # on the executor; the loop only reads the latest setpoint under a lock.

@@ -51,9 +51,7 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse  # noqa: E40
 from rclpy.callback_groups import ReentrantCallbackGroup  # noqa: E402
 from rclpy.clock import Clock, ClockType  # noqa: E402
 from rclpy.event_handler import SubscriptionEventCallbacks  # noqa: E402
-from rclpy.exceptions import ParameterException  # noqa: E402
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor  # noqa: E402
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from rcl_interfaces.msg import ParameterDescriptor  # noqa: E402
@@ -64,13 +62,13 @@ from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64MultiArray  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 
-from rig_nodes.errors import RigError  # noqa: E402
 from rig_nodes.paths import SCHEDULES_DIR  # noqa: E402
 from rig_nodes.schedule import (ABORTED, DONE, ControllerState, Outcome,  # noqa: E402
                                 SpeedController, load_limits)
 from rig_nodes.schedule.bounds import MAX_NAME_CHARS, bounded  # noqa: E402
 from rig_nodes.schedule.command import command_tag  # noqa: E402
 from rig_nodes.schedule.gate import CommandGate  # noqa: E402
+from rig_nodes.nodes import startup  # noqa: E402
 from rig_nodes.nodes.readiness import Readiness  # noqa: E402
 from rig_nodes.nodes.speed_params import PARAMETERS, parse_params  # noqa: E402
 
@@ -371,29 +369,12 @@ class SpeedCommandNode(Node):
         return result
 
 
-def _start_error(exc: Exception) -> str:
-    """One line for a bad start (rcl's messages go on with C source locations)."""
-    text = str(exc)
-    if isinstance(exc, _rclpy.RCLError):
-        text = text.split(", at /")[0]
-    return bounded(" ".join(text.split()))
-
-
 def main(argv=None) -> int:
-    # rcl logs its own line before raising; the one line below says it all
-    rclpy.logging.set_logger_level("rcl", rclpy.logging.LoggingSeverity.FATAL)
-    try:
-        rclpy.init(args=argv if argv is not None else sys.argv)
-    except _rclpy.RCLError as exc:               # malformed --ros-args, missing params file
-        print(f"{NODE_NAME}: error: {_start_error(exc)}", file=sys.stderr)
+    if not startup.init(NODE_NAME, argv):      # malformed --ros-args, missing params file
         return 2
-    finally:
-        rclpy.logging.set_logger_level("rcl", rclpy.logging.LoggingSeverity.UNSET)
     try:
-        try:
-            node = SpeedCommandNode()
-        except (RigError, ParameterException, _rclpy.RCLError) as exc:
-            print(f"{NODE_NAME}: error: {_start_error(exc)}", file=sys.stderr)
+        node = startup.make_node(NODE_NAME, SpeedCommandNode)
+        if node is None:
             return 2
         executor = MultiThreadedExecutor(num_threads=4)
         executor.add_node(node)
