@@ -19,7 +19,7 @@ import yaml
 
 from rig_nodes.bag import yaml_block
 from rig_nodes.bag.qos import QosProfile, parse_profiles
-from rig_nodes.errors import RigError
+from rig_nodes.errors import ConfigError, RigError
 from rig_nodes.validation import check_keys, fail, number, string
 
 VERSION = 9
@@ -153,15 +153,29 @@ def write_metadata_file(bag_dir: Path, metadata: BagMetadata, fsync: bool = True
     return path
 
 
+def _metadata_spec():
+    from rig_nodes.yaml_text import YamlSpec
+    # rosbag2 writes YAML 1.1 (yaml-cpp); a bag of a few hundred topics is well under 4 MiB.
+    return YamlSpec(kind="bag metadata", noun="a bag's metadata", max_bytes=4 * 2**20,
+                    max_values=1_000_000, expected=f"a mapping with {WRAPPER_KEY}",
+                    loader=yaml.SafeLoader)
+
+
+METADATA_SPEC = _metadata_spec()
+
+
 def read_metadata_file(bag_dir: Path) -> BagMetadata | None:
     """The bag's ``metadata.yaml``, or None when there is none (recorder did not close)."""
     path = Path(bag_dir) / METADATA_FILE
     if not path.exists():
         return None
+    from rig_nodes.yaml_text import read_yaml
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise RigError(f"bag metadata {str(path)!r}: unreadable ({exc})") from None
+        # The bounded reader: whatever the path points at (a symlink into /etc, a huge
+        # or binary file) is refused without quoting it.
+        data = read_yaml(path, METADATA_SPEC)
+    except ConfigError as exc:
+        raise RigError(f"{exc}") from None
     check_keys("", data, required=(WRAPPER_KEY,))
     try:
         return BagMetadata.from_dict(data[WRAPPER_KEY])

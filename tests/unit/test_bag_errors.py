@@ -131,3 +131,18 @@ def test_bad_metadata_fields_are_named(change, field):
     good = BagMetadata(relative_file_paths=("a_0.mcap",), topics=()).to_dict()
     with pytest.raises(RigError, match=rf"rosbag2_bagfile_information\.{field} = "):
         BagMetadata.from_dict({**good, **change})
+
+
+def test_metadata_that_is_a_link_to_another_file_is_never_quoted(tmp_path):
+    """metadata.yaml pointing at a file that is not a bag's metadata (a symlink into /etc,
+    here a stand-in) is refused by what it is, without its content."""
+    from rig_nodes.bag.metadata import read_metadata_file
+    secret = tmp_path / "passwd"
+    secret.write_text("root:x:0:0:root:/root:/bin/bash\n")
+    bag = tmp_path / "bag"
+    bag.mkdir()
+    (bag / "metadata.yaml").symlink_to(secret)
+    with pytest.raises(RigError) as caught:
+        read_metadata_file(bag)
+    assert "not a bag's metadata" in str(caught.value)
+    assert "root:x" not in str(caught.value)
