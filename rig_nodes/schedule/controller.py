@@ -25,7 +25,7 @@ from rig_nodes.schedule.runner import (DONE, IDLE, PAUSED, REJECTED, RUNNING,
 from rig_nodes.schedule.schedule import Schedule, linear_move
 from rig_nodes.schedule.track import SPEED_TOLERANCE_RPM
 from rig_nodes.schedule.units import rad_s_to_rpm, rpm_to_rad_s
-from rig_nodes.validation import number, positive
+from rig_nodes.validation import fail, number, positive
 
 #: ScheduleState.schedule while a direct command is being followed.
 COMMAND = "command"
@@ -128,6 +128,12 @@ class SpeedController:
             rate = cmd.rate_rpm_s if cmd.rate_rpm_s is not None else self.default_rate_rpm_s
             move = linear_move(COMMAND, self._rpm, target, rate)
             check_schedule(move, self.limits, what="")
+            # The move's check sees no rate when there is nothing to ramp (already at the
+            # target): an absurd rate is refused then too, never silently accepted.
+            limit = self.limits.lp.max_acceleration_rpm_s
+            if rate > limit:
+                raise fail("data[2] (rate)", rate, f"must be <= {limit:g} r/min/s (speed "
+                                                   "limit lp.max_acceleration_rpm_s)")
         except RigError as exc:
             return self._reject(COMMAND, f"{tag}: rejected: {exc}")
         self._start(move, now, tag, f"{tag}: accepted, ramping to LP {target[0]:g} r/min, "

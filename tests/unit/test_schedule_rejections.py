@@ -40,6 +40,8 @@ BAD_COMMANDS = [
     ([4000.0, 6000.0, 20.0], ["lp crosses at 20 r/min/s inside forbidden band [3350, 3705]",
                               ">= 50 r/min/s"]),
     ([3000.0, 4500.0, 0.0], ["data[2] (rate) = 0.0", "must be a finite number > 0 (r/min/s)"]),
+    # Already at LP 2000 / HP 3000: nothing to ramp, the absurd rate is refused all the same.
+    ([2000.0, 3000.0, 1e12], ["data[2] (rate) = 1000000000000.0", "must be <= 300 r/min/s"]),
     ([1.0, 2.0, 3.0, 4.0], ["data has 4 elements", "[lp, hp, rate r/min/s]"]),
     ([], ["data has 0 elements"]),
 ]
