@@ -118,6 +118,10 @@ def separation_margin_pct(rpm: float, operating_range_rpm: Sequence[float]) -> t
     return (-100.0 * to_lo, "below") if to_lo <= to_hi else (-100.0 * to_hi, "above")
 
 
+#: No shaft of a rig turns faster (the simulator's max_speed_rpm bound is the same).
+MAX_SHAFT_RPM = 100000.0
+
+
 def operating_range(value: Any) -> tuple[float, float]:
     allowed = "must be (minimum operating speed, maximum continuous speed) in r/min, 0 < min <= max"
     try:
@@ -126,6 +130,8 @@ def operating_range(value: Any) -> tuple[float, float]:
         raise RigError(f"operating_range_rpm = {value!r}: {allowed}") from None
     lo = inputs.positive("operating_range_rpm[0]", lo, "r/min")
     hi = inputs.positive("operating_range_rpm[1]", hi, "r/min")
+    if hi > MAX_SHAFT_RPM:           # a typo, not a shaft (the simulator's own hard limit)
+        raise RigError(f"operating_range_rpm[1] = {hi!r}: must be <= {MAX_SHAFT_RPM:g} r/min")
     if lo > hi:
         raise RigError(f"operating_range_rpm = {value!r}: {allowed}")
     return lo, hi

@@ -12,8 +12,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from rig_nodes.cli.speed import (Interrupted, add_ros_arguments, check_timeout, no_node_message,
-                                 ros_session)
+from rig_nodes.cli.speed import (Interrupted, add_ros_arguments, check_namespace, check_timeout,
+                                 no_node_message, ros_session)
 from rig_nodes.errors import RigError
 
 #: How long the node may take to show up before `rig schedule` says it is waiting, s.
@@ -84,6 +84,7 @@ def run(args) -> int:
 
 def _run(args, on_the_way: list) -> int:
     timeout = check_timeout(args.timeout)
+    check_namespace(args.namespace)
     if args.check:
         return check_only(args.schedule)
     name, text, label = goal_fields(args.schedule)

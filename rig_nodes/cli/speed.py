@@ -11,6 +11,7 @@ import argparse
 import contextlib
 import math
 import os
+import re
 import signal
 import time
 from collections.abc import Callable, Iterator
@@ -44,6 +45,18 @@ def add_ros_arguments(p: argparse.ArgumentParser) -> None:
                    help="seconds to wait for the speed node (default 10)")
 
 
+_NAMESPACE = re.compile(r"/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*/?")
+
+
+def check_namespace(value: str) -> str:
+    """A ROS namespace (what rclpy would refuse with a traceback is refused here)."""
+    from rig_nodes.validation import fail
+    if len(value) > 200 or not _NAMESPACE.fullmatch(value):
+        raise fail("--namespace", value, "must be a ROS namespace such as /rig (letters, "
+                                         "digits and _, parts separated by /)")
+    return value
+
+
 def check_timeout(value: float) -> float:
     from rig_nodes.validation import number
     return number("--timeout", value, low=0.0, low_open=True, high=3600.0, unit="s")
@@ -52,6 +65,7 @@ def check_timeout(value: float) -> float:
 def run(args) -> int:
     from rig_nodes.schedule import command_data, command_tag, parse_command
     timeout = check_timeout(args.timeout)
+    check_namespace(args.namespace)
     names = {"lp": "--lp", "hp": "--hp", "rate": "--rate"}
     for key, flag in names.items():    # argparse accepts nan/inf: refuse them here
         value = getattr(args, key)

@@ -53,8 +53,8 @@ def parse_view_options(values: Mapping[str, Any] | None = None,
     d = ViewOptions()
     get = lambda k: values.get(k, getattr(d, k))  # noqa: E731
 
-    def rate(k):
-        return v.non_negative(prefix + k, get(k), "Hz")
+    def rate(k):     # at most what any probe is sampled at (the simulator's bound)
+        return v.number(prefix + k, get(k), low=0.0, high=1e6, unit="Hz; 0 = every sample")
     out = {
         "waveform_rate_hz": rate("waveform_rate_hz"),
         "shaft_rate_hz": rate("shaft_rate_hz"),
