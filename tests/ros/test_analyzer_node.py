@@ -125,6 +125,21 @@ def test_tracks_of_the_simulator_at_constant_speed_match_the_model(
     sim.stop()
 
 
+def fed_analyzer(spawn, rclpy_node, spin_until):
+    """An analyzer on wall time fed by this test: (process, {topic: publisher}), matched."""
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rig_interfaces.msg import SampleBlock
+    analyzer = spawn.module(ANALYZER, "--ros-args", "--params-file",
+                            str(CONFIG_DIR / "analyzer.yaml"), "-p", "idle_flush_s:=1.0",
+                            "-p", "use_sim_time:=false", name="analyzer")
+    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    pubs = {t: rclpy_node.create_publisher(SampleBlock, t, qos)
+            for t in ("/rig/probes", "/rig/shaft_block")}
+    spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), timeout=60,
+               what="the analyzer's subscriptions", watch=[analyzer])
+    return analyzer, pubs
+
+
 def synthetic_blocks(n_blocks: int):
     """Constant speed LP 50 Hz, HP 75 Hz; 1xLP 10 um at 30 deg, 1xHP 4 um at -60 deg on
     probe x, the y probe lagging by 90 deg (forward orbit).  Angles exact."""
@@ -144,20 +159,11 @@ def test_dropped_and_bad_blocks_show_on_diagnostics_and_as_dropped_input(
     """Probe blocks 20-21 are not sent, block 40 has a NaN sample, block 50 is cut
     short: each is reported (WARN on /diagnostics, counts) and bridged by the tracker
     (DROPPED_INPUT around it); the node keeps running and the rest is exact."""
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from rig_interfaces.msg import SampleBlock
 
     from rig_nodes.msgs import SampleBlockEncoder
     from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS
     tracks, diag = Tracks(rclpy_node), Diagnostics(rclpy_node)
-    analyzer = spawn.module(ANALYZER, "--ros-args", "--params-file",
-                            str(CONFIG_DIR / "analyzer.yaml"), "-p", "idle_flush_s:=1.0",
-                            "-p", "use_sim_time:=false", name="analyzer")
-    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-    pubs = {t: rclpy_node.create_publisher(SampleBlock, t, qos)
-            for t in ("/rig/probes", "/rig/shaft_block")}
-    spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), timeout=60,
-               what="the analyzer's subscriptions", watch=[analyzer])
+    analyzer, pubs = fed_analyzer(spawn, rclpy_node, spin_until)
     n_blocks, dropped, nan_block, cut_block = 60, {20, 21}, 40, 50
     probes, shaft, truth = synthetic_blocks(n_blocks)
     probes[nan_block * BLOCK + 7, 1] = float("nan")
@@ -253,21 +259,12 @@ def test_a_long_standstill_neither_stops_the_node_nor_publishes_garbage(
     1e114 um and a ZeroDivisionError that killed the node after ~18 s on the rig).  Now
     they are 0 with QUALITY_LOW_SNR, the node keeps running, and after the run-up it
     tracks to 1 %."""
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from rig_interfaces.msg import SampleBlock
 
     from rig_nodes.msgs import SampleBlockEncoder
     from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS
     low_snr = 2
     tracks, diag = Tracks(rclpy_node), Diagnostics(rclpy_node)
-    analyzer = spawn.module(ANALYZER, "--ros-args", "--params-file",
-                            str(CONFIG_DIR / "analyzer.yaml"), "-p", "idle_flush_s:=1.0",
-                            "-p", "use_sim_time:=false", name="analyzer")
-    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-    pubs = {t: rclpy_node.create_publisher(SampleBlock, t, qos)
-            for t in ("/rig/probes", "/rig/shaft_block")}
-    spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), timeout=60,
-               what="the analyzer's subscriptions", watch=[analyzer])
+    analyzer, pubs = fed_analyzer(spawn, rclpy_node, spin_until)
     idle_s = 25.0
     probes, shaft, truth = standstill_then_run_up(idle_s)
     enc = {"/rig/probes": SampleBlockEncoder("test", ["P_x", "P_y"], ["um", "um"]),

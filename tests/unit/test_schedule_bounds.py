@@ -7,7 +7,7 @@ import pytest
 import yaml
 
 from rig_nodes.errors import ConfigError, RigError
-from rig_nodes.schedule import (REJECTED, SpeedController, load_limits, parse_command,
+from rig_nodes.schedule import (REJECTED, parse_command,
                                 parse_schedule, schedule_from_mapping)
 from rig_nodes.schedule.bounds import (EXCERPT_CHARS, MAX_DURATION_S, MAX_LIST_ITEMS,
                                        MAX_MESSAGE_CHARS, MAX_NAME_CHARS, MAX_NESTING,
@@ -21,13 +21,6 @@ GOOD = "name: pad\nlp: {start: 300, segments: [{kind: hold, duration: 5}]}\nhp: 
 SHORT = 400
 
 
-@pytest.fixture
-def settled():
-    """A controller holding LP 2000 / HP 3000 r/min after a valid command."""
-    c = SpeedController(load_limits(), default_rate_rpm_s=100.0, hp_ratio=1.5)
-    assert c.command([2000.0], now=0.0).accepted
-    c.update(100.0)
-    return c
 
 
 def refused(c, out, *fragments):

@@ -7,20 +7,12 @@ import pytest
 
 from rig_nodes.errors import ConfigError
 from rig_nodes.paths import SCHEDULES_DIR
-from rig_nodes.schedule import (REJECTED, SpeedController, limits_from_mapping, load_limits,
-                                load_schedule, parse_schedule)
+from rig_nodes.schedule import (REJECTED, limits_from_mapping, load_schedule, parse_schedule)
 
 RPM = 2 * math.pi / 60
 RUNUP = "lp: {{start: 300, segments: [{{kind: ramp, to: 6000, rate: 100}}]}}\nhp: {hp}\n"
 
 
-@pytest.fixture
-def settled():
-    """A controller that has reached LP 2000 / HP 3000 r/min by a valid command."""
-    c = SpeedController(load_limits(), default_rate_rpm_s=100.0, hp_ratio=1.5)
-    assert c.command([2000.0], now=0.0).accepted
-    c.update(100.0)
-    return c
 
 
 BAD_COMMANDS = [
