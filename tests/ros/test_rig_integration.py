@@ -165,9 +165,12 @@ def test_record_replay_analyzer_equals_live(rig, rclpy_node, spin_until, spawn, 
     """The live analyzer's estimates (recorded in the bag) and those of a fresh analyzer
     fed by `rig replay` of the same bag are identical."""
     bag = tmp_path / "bag"
+    # Only to see how far the live analyzer is. Subscribed before the launch: the rig starts
+    # sim time as soon as its own nodes are wired up, and a batch run of 8 s is over in
+    # about a second, before a subscriber created afterwards would be discovered.
+    progress = Tracks(rclpy_node)
     launch = rig(schedule="runup", realtime=False, duration=8.0, viz=False, bag=bag,
                  speed_command=False)
-    progress = Tracks(rclpy_node)           # only to see how far the live analyzer is
     sim = launch.process("simulator")
     spin_until(lambda: sim.returncode is not None, timeout=120, what="the batch run to end")
     # It publishes what its lag holds back after 2 s without data.
