@@ -36,28 +36,29 @@ class TopicWiring:
     subscribers: tuple[str, ...]      # rig nodes that must take it from the first message
 
 
-def _rig(relative: str) -> str:
+def rig_name(relative: str) -> str:
+    """A name in the rig's namespace: a topic ("probes") or a node ("simulator")."""
     return f"{NAMESPACE}/{relative}"
 
 
 #: The data path of the rig. The recorder takes every topic; the bridge what it draws.
 WIRING = (
-    TopicWiring(_rig("probes"), "rig_interfaces/msg/SampleBlock", (SIMULATOR,),
+    TopicWiring(rig_name("probes"), "rig_interfaces/msg/SampleBlock", (SIMULATOR,),
                 (ANALYZER, RECORDER, RERUN_BRIDGE)),
-    TopicWiring(_rig("bearing_forces"), "rig_interfaces/msg/SampleBlock", (SIMULATOR,),
+    TopicWiring(rig_name("bearing_forces"), "rig_interfaces/msg/SampleBlock", (SIMULATOR,),
                 (RECORDER, RERUN_BRIDGE)),
-    TopicWiring(_rig("shaft_block"), "rig_interfaces/msg/SampleBlock", (SIMULATOR,),
+    TopicWiring(rig_name("shaft_block"), "rig_interfaces/msg/SampleBlock", (SIMULATOR,),
                 (ANALYZER, RECORDER, RERUN_BRIDGE)),
-    TopicWiring(_rig("shafts"), "sensor_msgs/msg/JointState", (SIMULATOR,),
+    TopicWiring(rig_name("shafts"), "sensor_msgs/msg/JointState", (SIMULATOR,),
                 (RECORDER, RERUN_BRIDGE)),
-    TopicWiring(_rig("keyphasor"), "rig_interfaces/msg/KeyphasorEvents", (SIMULATOR,),
+    TopicWiring(rig_name("keyphasor"), "rig_interfaces/msg/KeyphasorEvents", (SIMULATOR,),
                 (RECORDER,)),
     TopicWiring("/clock", "rosgraph_msgs/msg/Clock", (SIMULATOR,), (RECORDER,)),
-    TopicWiring(_rig("order_tracks"), "rig_interfaces/msg/OrderTrackArray", (ANALYZER,),
+    TopicWiring(rig_name("order_tracks"), "rig_interfaces/msg/OrderTrackArray", (ANALYZER,),
                 (RECORDER, RERUN_BRIDGE)),
-    TopicWiring(_rig("speed_setpoint"), "sensor_msgs/msg/JointState", (SPEED_COMMAND,),
+    TopicWiring(rig_name("speed_setpoint"), "sensor_msgs/msg/JointState", (SPEED_COMMAND,),
                 (SIMULATOR, RECORDER)),
-    TopicWiring(_rig("schedule_state"), "rig_interfaces/msg/ScheduleState", (SPEED_COMMAND,),
+    TopicWiring(rig_name("schedule_state"), "rig_interfaces/msg/ScheduleState", (SPEED_COMMAND,),
                 (RECORDER,)),
 )
 

@@ -38,7 +38,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import TextIO
 
-from rig_nodes.contract import NAMESPACE, RIG_NODES, SINK_NODES
+from rig_nodes.contract import RIG_NODES, SINK_NODES, rig_name
 from rig_nodes.errors import ConfigError, RigError
 from rig_nodes.launch.description import LaunchDescription, ProcessSpec
 from rig_nodes.launch.output import LaunchOutput
@@ -59,8 +59,8 @@ OUTPUT_DRAIN_S = 2.0
 #: The launcher's line when the whole launch is ready (`rig launch --wait-ready`).
 READY_LINE = "rig ready"
 #: Nodes that announce when they are wired up; any other node is ready when in the graph.
-_RIG_FQNS = frozenset(f"{NAMESPACE}/{name}" for name in RIG_NODES)
-_SINK_FQNS = frozenset(f"{NAMESPACE}/{name}" for name in SINK_NODES)
+_RIG_FQNS = frozenset(rig_name(name) for name in RIG_NODES)
+_SINK_FQNS = frozenset(rig_name(name) for name in SINK_NODES)
 
 
 class LaunchError(RigError):

@@ -31,7 +31,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
-from rig_nodes.contract import NAMESPACE, READY_TOPIC, Endpoint, endpoints_of, parse_peers
+from rig_nodes.contract import READY_TOPIC, Endpoint, endpoints_of, parse_peers, rig_name
 
 READY_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                        reliability=ReliabilityPolicy.RELIABLE,
@@ -45,10 +45,6 @@ READY_LISTEN_QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
 CHECK_PERIOD_S = 0.05
 #: How often a node that is not ready yet logs what it waits for, s.
 REPORT_PERIOD_S = 10.0
-
-
-def peer_fqn(name: str) -> str:
-    return f"{NAMESPACE}/{name}"
 
 
 class Readiness:
@@ -79,7 +75,7 @@ class Readiness:
     def peers_not_ready(self, among: Iterable[str] | None = None) -> list[str]:
         names = self.peers if among is None else tuple(among)
         me = self.node.get_name()
-        return [p for p in names if p != me and peer_fqn(p) not in self._announced_peers]
+        return [p for p in names if p != me and rig_name(p) not in self._announced_peers]
 
     def announce(self) -> None:
         """Say "ready" once (log line and READY_TOPIC)."""
@@ -132,8 +128,8 @@ class Readiness:
         me = self.node.get_fully_qualified_name()
         seen = [f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos]
         seen = [s for s in seen if s != me]
-        out = [f"{other} of {endpoint.topic} by {peer_fqn(p)} not discovered"
-               for p in endpoint.peers if peer_fqn(p) not in seen]
+        out = [f"{other} of {endpoint.topic} by {rig_name(p)} not discovered"
+               for p in endpoint.peers if rig_name(p) not in seen]
         count = matched()
         if not out and count < len(seen):
             out.append(f"{endpoint.topic}: {count} of {len(seen)} {other}s matched")
