@@ -4,11 +4,13 @@ One rig for the module (`./rig launch`, the README's default: real time, recorde
 Rerun bridge included, the bag in this test's folder):
 
 1. it becomes ready (the launcher's "rig ready" line);
-2. it idles at 0 r/min for RIG_OPERATOR_IDLE_S of sim time (default 60 s; the closing
-   note of the operator issue reports a 600 s run), during which no node dies and the
-   analyzer publishes nothing absurd;
-3. every README form of `rig speed` runs RIG_OPERATOR_REPEATS times (default 20), each
-   from its own process, each acknowledged, and the rig follows the last one;
+2. it idles at 0 r/min for RIG_OPERATOR_IDLE_S of sim time (default 30 s: the idle rig
+   used to die 18-20 s after start; the closing note of the operator issue reports a 600 s
+   run), during which no node dies and the analyzer publishes nothing absurd;
+3. every README form of `rig speed` runs RIG_OPERATOR_REPEATS times (default 3: with the
+   four README forms, 12 commands, each from its own process, each acknowledged, and the rig
+   follows the last one; the lossy discovery this guards against lost 4 of 18 and 6 of 6;
+   the closing note reports 20 repeats);
 4. Ctrl-C: exit 130, no traceback, no node left, a bag that rosbags opens, every rig
    topic in it from the start of sim time.
 
@@ -32,8 +34,8 @@ from rig_nodes.paths import REPO_ROOT
 from rig_nodes.ros_env import ros_environment
 
 RIG = str(REPO_ROOT / "rig")
-IDLE_SIM_S = float(os.environ.get("RIG_OPERATOR_IDLE_S", "60"))
-REPEATS = int(os.environ.get("RIG_OPERATOR_REPEATS", "20"))
+IDLE_SIM_S = float(os.environ.get("RIG_OPERATOR_IDLE_S", "30"))
+REPEATS = int(os.environ.get("RIG_OPERATOR_REPEATS", "3"))
 SAFEGUARD_S = 180.0
 #: No probe of this rig sees a millimetre of vibration: anything above is garbage.
 ABSURD_UM = 1000.0

@@ -180,7 +180,10 @@ def test_ctrl_c_stops_both_nodes_with_sigint(launcher, rclpy_node, spin_until):
     # last diagnostics after rclpy has shut down); the launcher must say so and fail.
     failed = [label for label in NODES if check_stopped_by_sigint_alone(err, label, pids[label])]
     assert code == (1 if failed else 130), launch.child.logs()   # 130: stopped by Ctrl-C
-    spin_until(lambda: not set(NODES.values()) & graph(rclpy_node),
+    # A participant that exits sends its departure once, best effort; when that datagram is
+    # lost, this test's participant drops it only when its lease (Fast DDS default: 20 s)
+    # expires. The safeguard is therefore longer than the lease.
+    spin_until(lambda: not set(NODES.values()) & graph(rclpy_node), timeout=30.0,
                what="both nodes to leave the graph")
 
 
