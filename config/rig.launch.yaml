@@ -12,7 +12,7 @@
 #
 # Parameters come from each node's file (the recorder has none yet: its defaults); the few launch arguments below override
 # their parameter (a later -p wins over the file), and their defaults are the
-# files' values (tests/unit/test_launch_rig_file.py keeps them equal).
+# files' values (tests/unit/launch/test_launch_rig_file.py keeps them equal).
 launch:
 - arg:
     name: schedule

@@ -1,6 +1,6 @@
 """The command blocks of README.md, read the way a reader copies them.
 
-Shared by tests/unit/test_setup_files.py (the setup/test commands and .ci/run
+Shared by tests/unit/setup/test_setup_files.py (the setup/test commands and .ci/run
 agree) and tests/ros/test_readme_commands.py (every README command runs);
 importable by name because pyproject.toml puts tests/ on pytest's pythonpath.
 

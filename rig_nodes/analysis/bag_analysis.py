@@ -24,7 +24,7 @@ gap carry DROPPED_INPUT, like the streaming tracker's.
 Critical speeds read off a run-up are those of the swept response: a
 resonance crossed at a finite rate peaks later than the steady-state response
 (run-up above it, coast-down below it; at 100 r/min/s by 0.2-0.8 % on the
-default rotor, tests/unit/test_analyzer_on_simulator.py);
+default rotor, tests/unit/analysis/test_analyzer_on_simulator.py);
 ``speed_rate_rpm_per_s`` in each entry says at which rate it was crossed.
 """
 

@@ -2,7 +2,7 @@
 
 ROS 2 sends XCDR1 little-endian bytes; a raw subscription hands them over and
 ``publisher.publish(bytes)`` sends them as they are, so the hot paths skip
-rclpy's message objects.  No ROS import here: tests/unit/test_msgs_cdr.py
+rclpy's message objects.  No ROS import here: tests/unit/msgs/test_msgs_cdr.py
 checks every layout against rclpy's serializer.
 
     cdr.py            CdrReader / CdrWriter (alignment, bounds checks), decode / encode

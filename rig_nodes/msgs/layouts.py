@@ -1,7 +1,7 @@
 """Field layouts (cdr.py) and type names of the messages the rig reads and writes.
 
 Written out from the .msg files of rig_interfaces (ros_ws/src/rig_interfaces),
-std_msgs and sensor_msgs; tests/unit/test_msgs_cdr.py checks each one
+std_msgs and sensor_msgs; tests/unit/msgs/test_msgs_cdr.py checks each one
 against rclpy's serializer.
 """
 

@@ -263,7 +263,7 @@ COMMANDS: dict[str, How] = {
         check=check_view),
 }
 #: Lines of the README's shell blocks that are not rig/ros2 commands, and where they are run.
-OTHER_LINES = {"bash setup.sh": "run by ./rig when needed; tests/unit/test_setup_files.py "
+OTHER_LINES = {"bash setup.sh": "run by ./rig when needed; tests/unit/setup/test_setup_files.py "
                                 "checks the Setup section"}
 #: What the README's placeholders become: a value at run time (here: the name itself,
 #: replaced in `argv_of`), or None when there is none (that optional part is left out).

@@ -1,6 +1,6 @@
 """Offline analysis of a recorded run: bag -> tracker -> critical speeds -> report.
 
-The bags are written here from a simulated run-up (tests/unit/rotor_runs.py:
+The bags are written here from a simulated run-up (tests/support/rotor_runs.py:
 LP 2000 -> 5100 r/min at 100 r/min/s, HP = 1.5 LP, 5 kHz) the way the rig
 records it: SampleBlocks of 500 samples serialized by the simulator's CDR
 encoder, keyphasor events and the speed node's schedule state by rclpy.

@@ -14,7 +14,7 @@ What the model says the 1x response is:
   in ~2 s, about 20 of its time constants 1/(zeta omega)): the swept response
   peaks later and lower.  At 100 r/min/s it differs from the steady state by
   up to ~9 % / 6 deg on 1xLP and ~13 % / 8 deg on 1xHP, near the criticals;
-* swept (tests/unit/rotor_runs.py: the complex envelope equation of the full
+* swept (tests/support/rotor_runs.py: the complex envelope equation of the full
   model integrated along the simulator's speed path): the response at this
   sweep rate, which tends to the steady state as the rate goes to zero.
 

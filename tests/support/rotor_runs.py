@@ -1,6 +1,6 @@
 """Simulated speed sweeps of the default rotor and an independent model of their 1x response.
 
-Shared by tests/unit/test_analyzer_on_simulator.py and test_bag_analysis.py
+Shared by tests/unit/analysis/test_analyzer_on_simulator.py and test_bag_analysis.py
 (imported by module name: pytest puts this directory on sys.path).  Runs are
 cached per session, so both files pay for each simulation once.
 

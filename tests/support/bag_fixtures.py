@@ -1,7 +1,7 @@
 """Deterministic test content for the bag tests: messages serialized by rclpy.
 
-Shared by tests/unit/test_bag*.py (imported by module name: pytest puts this
-directory on sys.path). rclpy is used only to serialize; the bag core under
+Shared by tests/unit/bag/test_bag*.py (imported by module name: pyproject.toml puts
+tests/support on pytest's path). rclpy is used only to serialize; the bag core under
 test never imports it.
 """
 
