@@ -25,7 +25,8 @@
 # range; rig_nodes/model/config.py says why each is plausible for a laboratory or
 # aero-engine rotor): x 0..10 m; mass 1e-3..1e4 kg; inertias 1e-7..1e5 kg*m^2 with
 # Jp <= 2 Jd and sqrt(J/m) 1 mm..3 m; ky, kz 1e3..1e10 N/m; k_theta 1..1e9 N*m/rad;
-# damping 0..1e6 N*s/m; EI 1..1e10 N*m^2; speed_ratio 0.1..10; unbalance 0..10 kg*m
+# damping 0..1e6 N*s/m; EI 1..1e10 N*m^2; speed_ratio -10..10 with |ratio| >= 0.1
+# (negative: counter-rotating HP); unbalance 0..10 kg*m
 # and U/m <= 10 mm; phase -360..360 deg; probe offset -2..2 m. The built model must
 # also be a rotor: first natural frequency 1 Hz..10 kHz, highest/lowest <= 1e7
 # (rig_nodes/model/plausibility.py). FE section: fe_config.py.
@@ -34,25 +35,32 @@
 # are Table 1's 3528 and 4524 r/min; the other stiffnesses were chosen so the
 # first three modes have the characters of Section 3.
 
+# HP speed law: HP = speed_ratio x LP (negative: counter-rotating HP spool), or instead
+# hp_speed_table: {lp_rpm: [...], hp_rpm: [...]} (HP(LP) in r/min, linear between points).
 speed_ratio: {value: 1.5, unit: "1", meaning: "HP/LP speed ratio of the co-rotating engine (HP = ratio x LP)"}
 
+# Rigid discs (bodies) in DOF order, each on the LP or the HP rotor (paper Eqs. 1-3).
 discs:
   D1:
+    rotor: LP
     x: {value: 0.10, unit: m, meaning: "axial position of the fan/LPC disc centre"}
     mass: {value: 12.0, unit: kg, meaning: "fan/LPC mass (four fan stages lumped)"}
     diametral_inertia: {value: 0.15, unit: "kg*m^2", meaning: "fan/LPC diametral moment of inertia"}
     polar_inertia: {value: 0.22, unit: "kg*m^2", meaning: "fan/LPC polar moment of inertia"}
   D2:
+    rotor: LP
     x: {value: 0.95, unit: m, meaning: "axial position of the LPT disc centre"}
     mass: {value: 10.0, unit: kg, meaning: "LPT disc mass"}
     diametral_inertia: {value: 0.08, unit: "kg*m^2", meaning: "LPT diametral moment of inertia"}
     polar_inertia: {value: 0.09, unit: "kg*m^2", meaning: "LPT polar moment of inertia"}
   D3:
+    rotor: HP
     x: {value: 0.55, unit: m, meaning: "axial position of the HPC drum centre"}
     mass: {value: 10.0, unit: kg, meaning: "HPC mass (nine compressor stages lumped)"}
     diametral_inertia: {value: 0.09, unit: "kg*m^2", meaning: "HPC diametral moment of inertia"}
     polar_inertia: {value: 0.065, unit: "kg*m^2", meaning: "HPC polar moment of inertia"}
   D4:
+    rotor: HP
     x: {value: 0.80, unit: m, meaning: "axial position of the HPT disc centre"}
     mass: {value: 6.0, unit: kg, meaning: "HPT disc mass"}
     diametral_inertia: {value: 0.03, unit: "kg*m^2", meaning: "HPT diametral moment of inertia"}
@@ -62,24 +70,28 @@ discs:
 # (they are the ends of the flexible LPT shaft), B3 on the D3 body.
 supports:
   B1:
+    disc: D1
     x: {value: 0.05, unit: m, meaning: "plane of the fan front support"}
     ky: {value: 2.0e8, unit: N/m, meaning: "B1 stiffness in y (hard-mounted ball bearing)"}
     kz: {value: 2.0e8, unit: N/m, meaning: "B1 stiffness in z"}
     cy: {value: 200.0, unit: "N*s/m", meaning: "B1 viscous damping in y"}
     cz: {value: 200.0, unit: "N*s/m", meaning: "B1 viscous damping in z"}
   B2:
+    disc: D2
     x: {value: 0.45, unit: m, meaning: "plane of the combined supports 2+3 (front end of the LPT shaft)"}
     ky: {value: 2.8e5, unit: N/m, meaning: "B2 stiffness in y (squirrel cage)"}
     kz: {value: 2.8e5, unit: N/m, meaning: "B2 stiffness in z"}
     cy: {value: 200.0, unit: "N*s/m", meaning: "B2 viscous damping in y"}
     cz: {value: 200.0, unit: "N*s/m", meaning: "B2 viscous damping in z"}
   B3:
+    disc: D3
     x: {value: 0.54, unit: m, meaning: "plane of the HP front support"}
     ky: {value: 1.39208e6, unit: N/m, meaning: "B3 stiffness in y (squirrel cage; calibrated)"}
     kz: {value: 1.39208e6, unit: N/m, meaning: "B3 stiffness in z (calibrated)"}
     cy: {value: 200.0, unit: "N*s/m", meaning: "B3 viscous damping in y"}
     cz: {value: 200.0, unit: "N*s/m", meaning: "B3 viscous damping in z"}
   B5:
+    disc: D2
     x: {value: 1.25, unit: m, meaning: "plane of the LPT rear support (rear end of the LPT shaft)"}
     ky: {value: 4.2e5, unit: N/m, meaning: "B5 stiffness in y (squirrel cage)"}
     kz: {value: 4.2e5, unit: N/m, meaning: "B5 stiffness in z"}
@@ -90,6 +102,8 @@ supports:
 # D4 body (HP) at one plane.
 inter_shaft_bearing:
   B4:
+    lp_disc: D2
+    hp_disc: D4
     x: {value: 0.85, unit: m, meaning: "plane of the inter-shaft bearing"}
     ky: {value: 2.98957e6, unit: N/m, meaning: "B4 radial stiffness in y (roller bearing; calibrated)"}
     kz: {value: 2.98957e6, unit: N/m, meaning: "B4 radial stiffness in z (calibrated)"}
@@ -97,18 +111,32 @@ inter_shaft_bearing:
     cy: {value: 200.0, unit: "N*s/m", meaning: "B4 viscous damping in y"}
     cz: {value: 200.0, unit: "N*s/m", meaning: "B4 viscous damping in z"}
 
-# Coupling between the fan rotor and the LPT rotor: a short beam from C1 (on
-# the D1 body) to C2 (on the D2 body).
-coupling:
-  x_c1: {value: 0.20, unit: m, meaning: "coupling end C1 (fan side)"}
-  x_c2: {value: 0.40, unit: m, meaning: "coupling end C2 (LPT side)"}
-  EI: {value: 1.5e4, unit: "N*m^2", meaning: "coupling bending stiffness E_c I_c"}
+# Beam connectors (Eq. 7): massless Euler-Bernoulli beams between a point of one
+# body and a point of another body of the same rotor (x defaults to the disc centre).
+connectors:
+  # The coupling between the fan rotor and the LPT rotor: C1 on the D1 body, C2 on
+  # the D2 body.
+  coupling:
+    end1:
+      disc: D1
+      x: {value: 0.20, unit: m, meaning: "coupling end C1 (fan side)"}
+    end2:
+      disc: D2
+      x: {value: 0.40, unit: m, meaning: "coupling end C2 (LPT side)"}
+    EI: {value: 1.5e4, unit: "N*m^2", meaning: "coupling bending stiffness E_c I_c"}
+  hp_shaft:
+    end1: {disc: D3}
+    end2: {disc: D4}
+    EI: {value: 2.9e5, unit: "N*m^2", meaning: "HP shaft bending stiffness E_g I_g (beam D3-D4)"}
 
-hp_shaft:
-  EI: {value: 2.9e5, unit: "N*m^2", meaning: "HP shaft bending stiffness E_g I_g (beam D3-D4)"}
-
-lpt_shaft:
-  EI: {value: 8.0e3, unit: "N*m^2", meaning: "LPT shaft bending stiffness E_s I_s (pinned at B2 and B5)"}
+# Flexible shaft stations (Eq. 8): a shaft pinned at the planes of two supports,
+# carrying a disc between them, in parallel with those supports.
+flexible_shafts:
+  lpt_shaft:
+    disc: D2
+    start_support: B2
+    end_support: B5
+    EI: {value: 8.0e3, unit: "N*m^2", meaning: "LPT shaft bending stiffness E_s I_s (pinned at B2 and B5)"}
 
 # Default unbalance of the rig: amount U = m·e and heavy-spot angle from the
 # keyphasor mark (in the spin direction). LP unbalances excite 1xLP, HP ones 1xHP.

@@ -40,7 +40,7 @@ def add_model_options(p) -> None:
 
 def add_speed_law_options(p) -> None:
     p.add_argument("--ratio", type=number_arg,
-                   help="HP/LP speed ratio (default: speed_ratio of the config)")
+                   help="HP/LP speed ratio, negative for a counter-rotating HP spool (default: the config's HP law)")
 
 
 def load_system(args):
@@ -52,11 +52,16 @@ def load_system(args):
 
 
 def ratio_of(args):
-    from rig_nodes.model.config import SPEED_RATIO
+    from rig_nodes.model.config import MIN_ABS_SPEED_RATIO, SPEED_RATIO
     if getattr(args, "ratio", None) is None:
         return None
     low, high = SPEED_RATIO          # the same range as the config's speed_ratio
-    return v.number("--ratio", args.ratio, low=low, high=high, unit="HP/LP")
+    ratio = v.number("--ratio", args.ratio, low=low, high=high, unit="HP/LP")
+    if abs(ratio) < MIN_ABS_SPEED_RATIO:
+        raise v.fail("--ratio", ratio, f"must be {low:g}..-{MIN_ABS_SPEED_RATIO:g} or "
+                                       f"{MIN_ABS_SPEED_RATIO:g}..{high:g} (HP/LP; negative: "
+                                       f"counter-rotating HP)")
+    return ratio
 
 
 def rpm(name: str, value, low: float = 0.0) -> float:

@@ -4,13 +4,14 @@ from rig_nodes.cli._common import add_speed_law_options, number_arg, ratio_of
 
 
 def register(sub):
-    from rig_nodes.model.calibrate import GROUPS
     p = sub.add_parser("calibrate", help="fit stiffnesses to target forward 1xLP critical speeds")
     p.add_argument("--config", help="rotor config YAML (default: config/rotor.yaml)")
     p.add_argument("--targets", type=number_arg, nargs="+", default=[3528.0, 4524.0],
                    help="target critical speeds, r/min (default: Table 1, 3528 4524)")
-    p.add_argument("--params", nargs="+", default=["B3", "B4"], choices=list(GROUPS),
-                   help="stiffness groups to scale (default: B3 B4)")
+    p.add_argument("--params", nargs="+", default=["B3", "B4"],
+                   help="stiffness groups to scale: a support or inter-shaft bearing name "
+                        "(ky, kz), <bearing>_theta, a connector or flexible shaft name (EI) "
+                        "(default: B3 B4)")
     p.add_argument("--output", help="write the calibrated config here (comments kept)")
     p.add_argument("--json", action="store_true")
     add_speed_law_options(p)

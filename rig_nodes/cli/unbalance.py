@@ -18,15 +18,16 @@ def register(sub):
     p.set_defaults(func=run)
 
 
-def parse_unbalance(text: str):
-    """DISC:AMOUNT[:PHASE] with the config's ranges for amount (kg*m) and phase (deg)."""
+def parse_unbalance(text: str, discs=None):
+    """DISC:AMOUNT[:PHASE] with the config's ranges for amount (kg*m) and phase (deg);
+    DISC one of `discs` (the description's disc names)."""
     from rig_nodes import validation as v
-    from rig_nodes.model.config import DISC_NAMES, PHASE, UNBALANCE
+    from rig_nodes.model.config import PHASE, UNBALANCE
     from rig_nodes.model.unbalance import Unbalance
     parts = text.split(":")
     if len(parts) not in (2, 3):
         raise v.fail("--unbalance", text, "must be DISC:AMOUNT_KG_M[:PHASE_DEG], e.g. D2:1e-4:0")
-    disc = v.choice("--unbalance disc", parts[0], DISC_NAMES)
+    disc = parts[0] if discs is None else v.choice("--unbalance disc", parts[0], discs)
     try:
         amount = float(parts[1])
         phase = float(parts[2]) if len(parts) == 3 else 0.0
@@ -52,9 +53,11 @@ def run(args):
     if args.unbalance and len(args.unbalance) > MAX_UNBALANCES:
         raise v.fail("--unbalance", f"{len(args.unbalance)} times",
                      f"at most {MAX_UNBALANCES} unbalances")
-    unb = [parse_unbalance(t) for t in args.unbalance or ()]
+    for t in args.unbalance or ():
+        parse_unbalance(t)                  # the form first, before the model is built
     ratio = ratio_of(args)
     cfg, system = load_system(args)
+    unb = [parse_unbalance(t, list(cfg.discs)) for t in args.unbalance or ()]
     for u in unb:          # the config's rule: an eccentricity U/m a real disc can have
         check_eccentricity("--unbalance amount", u.amount, u.disc, cfg.discs[u.disc].mass)
     result = unbalance_response(system, unb or default_unbalances(cfg),

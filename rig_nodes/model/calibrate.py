@@ -26,18 +26,24 @@ from rig_nodes.model.plausibility import MAX_RPM, check_modes
 
 TABLE1_RPM = (3528.0, 4524.0)
 DEFAULT_PARAMS = ("B3", "B4")
-# Calibration group -> config value paths it scales.
-GROUPS = {
-    "B1": [("supports", "B1", "ky"), ("supports", "B1", "kz")],
-    "B2": [("supports", "B2", "ky"), ("supports", "B2", "kz")],
-    "B3": [("supports", "B3", "ky"), ("supports", "B3", "kz")],
-    "B5": [("supports", "B5", "ky"), ("supports", "B5", "kz")],
-    "B4": [("inter_shaft_bearing", "B4", "ky"), ("inter_shaft_bearing", "B4", "kz")],
-    "B4_theta": [("inter_shaft_bearing", "B4", "k_theta")],
-    "coupling": [("coupling", "EI")],
-    "hp_shaft": [("hp_shaft", "EI")],
-    "lpt_shaft": [("lpt_shaft", "EI")],
-}
+
+
+def groups(cfg: RotorConfig) -> dict[str, list[tuple]]:
+    """Calibration group -> config value paths it scales: each support and inter-shaft
+    bearing (ky and kz together), each bearing's angular stiffness (<name>_theta), each
+    connector's and flexible shaft's EI. For the paper's rotor: B1, B2, B3, B5, B4,
+    B4_theta, coupling, hp_shaft, lpt_shaft."""
+    out: dict[str, list[tuple]] = {}
+    for n in cfg.supports:
+        out[n] = [("supports", n, "ky"), ("supports", n, "kz")]
+    for n in cfg.inter_shaft_bearings:
+        out[n] = [("inter_shaft_bearing", n, "ky"), ("inter_shaft_bearing", n, "kz")]
+        out[f"{n}_theta"] = [("inter_shaft_bearing", n, "k_theta")]
+    for n in cfg.connectors:
+        out[n] = [("connectors", n, "EI")]
+    for n in cfg.flexible_shafts:
+        out[n] = [("flexible_shafts", n, "EI")]
+    return out
 
 
 @dataclass
@@ -73,38 +79,25 @@ class CalibrationResult:
 
 
 def current_value(cfg: RotorConfig, path: tuple) -> float:
-    section = path[0]
-    if section == "supports":
-        return getattr(cfg.supports[path[1]], path[2])
-    if section == "inter_shaft_bearing":
-        return getattr(cfg.inter_shaft, path[2])
-    if section == "coupling":
-        return cfg.coupling.EI
-    if section == "hp_shaft":
-        return cfg.hp_shaft_EI
-    return cfg.lpt_shaft_EI
+    section, name, key = path[0], path[1], path[2]
+    part = {"supports": cfg.supports, "inter_shaft_bearing": cfg.inter_shaft_bearings,
+            "connectors": cfg.connectors, "flexible_shafts": cfg.flexible_shafts}[section][name]
+    return getattr(part, key)
 
 
 def scaled(cfg: RotorConfig, factors: dict[str, float]) -> RotorConfig:
-    supports = dict(cfg.supports)
-    b4, coupling = cfg.inter_shaft, cfg.coupling
-    hp_ei, lpt_ei = cfg.hp_shaft_EI, cfg.lpt_shaft_EI
+    sections = {"supports": dict(cfg.supports), "inter_shaft_bearing":
+                dict(cfg.inter_shaft_bearings), "connectors": dict(cfg.connectors),
+                "flexible_shafts": dict(cfg.flexible_shafts)}
+    paths = groups(cfg)
     for group, f in factors.items():
-        if group in ("B1", "B2", "B3", "B5"):
-            s = supports[group]
-            supports[group] = replace(s, ky=s.ky * f, kz=s.kz * f)
-        elif group == "B4":
-            b4 = replace(b4, ky=b4.ky * f, kz=b4.kz * f)
-        elif group == "B4_theta":
-            b4 = replace(b4, k_theta=b4.k_theta * f)
-        elif group == "coupling":
-            coupling = replace(coupling, EI=coupling.EI * f)
-        elif group == "hp_shaft":
-            hp_ei *= f
-        elif group == "lpt_shaft":
-            lpt_ei *= f
-    return cfg.with_changes(supports=supports, inter_shaft=b4, coupling=coupling,
-                            hp_shaft_EI=hp_ei, lpt_shaft_EI=lpt_ei)
+        for section, name, key in paths[group]:
+            part = sections[section][name]
+            sections[section][name] = replace(part, **{key: getattr(part, key) * f})
+    return cfg.with_changes(supports=sections["supports"],
+                            inter_shaft_bearings=sections["inter_shaft_bearing"],
+                            connectors=sections["connectors"],
+                            flexible_shafts=sections["flexible_shafts"])
 
 
 def forward_lp_criticals(cfg: RotorConfig, max_rpm: float, n_speeds: int = 60,
@@ -120,7 +113,7 @@ def calibrate(cfg: RotorConfig, targets_rpm=TABLE1_RPM, params=DEFAULT_PARAMS,
               ratio: float | None = None) -> CalibrationResult:
     targets = tuple(float(t) for t in targets_rpm)
     params = tuple(params)
-    _check(targets, params)
+    _check(targets, params, groups(cfg))
     check_modes(build_lumped(cfg), cfg.source)    # an absurd rotor is not calibrated
     max_rpm = 1.6 * max(targets)
 
@@ -140,9 +133,9 @@ def calibrate(cfg: RotorConfig, targets_rpm=TABLE1_RPM, params=DEFAULT_PARAMS,
         raise RigError(f"calibration of {', '.join(params)} did not reach the targets "
                        f"{list(targets)} r/min (model gives "
                        f"{[round(float(a), 1) for a in achieved]}); "
-                       f"choose other parameters (allowed: {', '.join(GROUPS)})")
+                       f"choose other parameters (allowed: {', '.join(groups(cfg))})")
     values = {(*path, "value"): _clip(path, current_value(new, path))
-              for p in params for path in GROUPS[p]}
+              for p in params for path in groups(cfg)[p]}
     return CalibrationResult(new, params, factors, targets, tuple(achieved), values)
 
 
@@ -150,8 +143,7 @@ def value_bounds(path: tuple) -> tuple[float, float]:
     """The config's plausible range of a calibrated value (config.py)."""
     from rig_nodes.model import config as c
     spec = {"supports": c.SUPPORT_PARAMS, "inter_shaft_bearing": c.INTER_SHAFT_PARAMS,
-            "coupling": c.COUPLING_PARAMS, "hp_shaft": c.HP_SHAFT_PARAMS,
-            "lpt_shaft": c.LPT_SHAFT_PARAMS}[path[0]]
+            "connectors": c.CONNECTOR_PARAMS, "flexible_shafts": c.FLEXIBLE_SHAFT_PARAMS}[path[0]]
     return {key: bounds for key, _, bounds in spec}[path[-1]]
 
 
@@ -160,7 +152,7 @@ def _log_bounds(cfg: RotorConfig, params) -> tuple[np.ndarray, np.ndarray]:
     so the result can be loaded again (a start outside its range is not bounded)."""
     lo, hi = [], []
     for p in params:
-        values = [(current_value(cfg, path), value_bounds(path)) for path in GROUPS[p]]
+        values = [(current_value(cfg, path), value_bounds(path)) for path in groups(cfg)[p]]
         a = max(math.log(low / val) for val, (low, _) in values)
         b = min(math.log(high / val) for val, (_, high) in values)
         lo.append(a if a < 0 else -np.inf)
@@ -173,15 +165,15 @@ def _clip(path: tuple, value: float) -> float:
     return min(max(value, low), high) if low * 0.999 <= value <= high * 1.001 else value
 
 
-def _check(targets, params):
+def _check(targets, params, allowed: dict):
     if not targets or any(not math.isfinite(t) or not 0 < t <= MAX_RPM for t in targets):
         raise RigError(f"targets = {list(targets)}: must be positive finite speeds in r/min, "
                        f"at most {MAX_RPM:g}")
     if list(targets) != sorted(set(targets)):
         raise RigError(f"targets = {list(targets)}: must be ascending (1st, 2nd, ... critical)")
     for p in params:
-        if p not in GROUPS:
-            raise RigError(f"param = {p!r}: allowed: {', '.join(GROUPS)}")
+        if p not in allowed:
+            raise RigError(f"param = {p!r}: allowed: {', '.join(allowed)}")
     if len(set(params)) != len(params) or len(params) < len(targets):
         raise RigError(f"params = {list(params)}: need at least one distinct parameter per "
                        f"target ({len(targets)} targets)")

@@ -1,13 +1,30 @@
-"""The rotor configuration (`config/rotor.yaml`): schema, validation, typed result.
+"""The rotor description (`config/rotor.yaml`, `config/rotors/*.yaml`): schema, validation.
+
+A dual rotor of any topology is described by named parts (the names are the
+user's; the paper's rotor uses D1..D4 and B1..B5):
+
+- ``discs``: rigid bodies, each on the ``LP`` or the ``HP`` rotor (paper Eqs. 2-3);
+  the order in the file is the order of their 4 DOF (y, z, θy, θz) in q;
+- ``supports``: springs/dampers to ground acting on one disc's rigid body at a
+  plane (Eq. 5);
+- ``inter_shaft_bearing``: springs between an LP body and an HP body at one plane
+  (Eq. 6), as many as the rotor has;
+- ``connectors``: massless Euler-Bernoulli beams between two points of the rigid
+  bodies of one rotor (the coupling and the HP shaft of Eq. 7);
+- ``flexible_shafts``: a shaft pinned at two support planes carrying a disc
+  between them (Eq. 8), in parallel with those supports;
+- ``speed_ratio`` (HP = ratio x LP, negative for a counter-rotating HP spool) or
+  ``hp_speed_table`` (HP(LP) in r/min), ``unbalance`` and ``probes``.
 
 Every physical parameter is written as ``{value: ..., unit: ..., meaning: ...}``.
 The loader checks the keys, the unit string (so a value typed in mm where m is
 expected is caught), a plausible physical range per parameter, relations every
-real disc obeys (J_polar <= 2 J_diametral, radius of gyration, eccentricity), and
-the geometry the paper's model needs (for example D2 strictly between the B2 and
-B5 bearing planes). Whether the parameters together make a plausible rotor is
-checked on its modes when a model is built (plausibility.py). It is the only place
-the file is interpreted; every model builder takes the `RotorConfig` it returns.
+real disc obeys (J_polar <= 2 J_diametral, radius of gyration, eccentricity), the
+geometry (every part on an existing body, connector ends and shaft planes in
+order) and that the rotor is not a mechanism (every body held). Whether the
+parameters together make a plausible rotor is checked on its modes when a model
+is built (plausibility.py). It is the only place the file is interpreted; every
+model builder takes the `RotorConfig` it returns.
 """
 
 from __future__ import annotations
@@ -17,17 +34,16 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from rig_nodes import validation as v
 from rig_nodes.errors import ConfigError
 from rig_nodes.model.config_file import read_yaml_document
+from rig_nodes.model.system import HpSpeedLaw
 from rig_nodes.paths import DEFAULT_ROTOR_CONFIG
 
-DISC_ROTOR = {"D1": "LP", "D2": "LP", "D3": "HP", "D4": "HP"}
-DISC_NAMES = tuple(DISC_ROTOR)
-# The paper's topology: which disc body each ground support acts on.
-GROUND_SUPPORT_DISC = {"B1": "D1", "B2": "D2", "B3": "D3", "B5": "D2"}
+ROTOR_NAMES = ("LP", "HP")
 
 # Plausible ranges (low, high), SI, for a laboratory or aero-engine rotor. They are
 # wide on purpose (a bench rig of a few kg up to a large turbofan's fan rotor); a
@@ -41,7 +57,10 @@ ANGULAR_STIFFNESS = (1.0, 1e9)   # N*m/rad: a roller bearing resists tilt little
                                  # a duplex ball-bearing pair ~1e7
 DAMPING = (0.0, 1e6)          # N*s/m: none .. squeeze-film dampers of large engines (1e4..1e5)
 BENDING_STIFFNESS = (1.0, 1e10)  # N*m^2: steel shaft of 5 mm (6 N*m^2) .. 1 m tube (1e10)
-SPEED_RATIO = (0.1, 10.0)     # HP/LP: two-spool engines run 1.2..3; a rig may run HP slower
+# HP/LP: two-spool engines run 1.2..3 co-rotating; counter-rotating spools (some military
+# engines, research rigs) the same magnitudes with a minus sign; a rig may run HP slower.
+SPEED_RATIO = (-10.0, 10.0)
+MIN_ABS_SPEED_RATIO = 0.1
 UNBALANCE = (0.0, 10.0)       # kg*m: balanced .. fan-blade-off (a 5 kg blade at 0.8 m = 4 kg*m)
 PHASE = (-360.0, 360.0)       # deg: one turn either way
 PROBE_OFFSET = (-2.0, 2.0)    # m: probe plane within the length of a disc's rigid body
@@ -49,6 +68,15 @@ PROBE_OFFSET = (-2.0, 2.0)    # m: probe plane within the length of a disc's rig
 GYRATION_RADIUS = (1e-3, 3.0)   # m, sqrt(J/m): a 2 mm pin .. the largest fan (r ~ 1.7 m)
 MAX_ECCENTRICITY = 0.01         # m, U/m of a disc: a fan blade-off is ~8 mm; balancing grade
                                 # G40 at 100 r/min is 4 mm
+# How many parts a description may have: a rotor of 10 stages per spool and its
+# bearings is far below; the lumped model is dense (4 DOF per disc).
+MAX_DISCS = 64
+MAX_PARTS = 128                  # supports, bearings, connectors, shafts, probes, unbalances
+MAX_TABLE_POINTS = 1000          # points of hp_speed_table
+MAX_TABLE_RPM = 100_000.0        # = plausibility.MAX_RPM (the model commands' speed bound)
+# A lowest K/M eigenvalue below this share of the highest is a free motion (round-off
+# of an exact zero is ~1e-16); plausibility.py refuses modes below 1 Hz anyway.
+MECHANISM_RTOL = 1e-12
 
 # (key, unit, (low, high)) for the parameters of each section.
 DISC_PARAMS = (("x", "m", POSITION), ("mass", "kg", MASS),
@@ -59,10 +87,8 @@ SUPPORT_PARAMS = (("x", "m", POSITION), ("ky", "N/m", STIFFNESS), ("kz", "N/m", 
 INTER_SHAFT_PARAMS = (("x", "m", POSITION), ("ky", "N/m", STIFFNESS),
                       ("kz", "N/m", STIFFNESS), ("k_theta", "N*m/rad", ANGULAR_STIFFNESS),
                       ("cy", "N*s/m", DAMPING), ("cz", "N*s/m", DAMPING))
-COUPLING_PARAMS = (("x_c1", "m", POSITION), ("x_c2", "m", POSITION),
-                   ("EI", "N*m^2", BENDING_STIFFNESS))
-HP_SHAFT_PARAMS = (("EI", "N*m^2", BENDING_STIFFNESS),)
-LPT_SHAFT_PARAMS = (("EI", "N*m^2", BENDING_STIFFNESS),)
+CONNECTOR_PARAMS = (("EI", "N*m^2", BENDING_STIFFNESS),)
+FLEXIBLE_SHAFT_PARAMS = (("EI", "N*m^2", BENDING_STIFFNESS),)
 UNBALANCE_PARAMS = (("amount", "kg*m", UNBALANCE), ("phase", "deg", PHASE))
 PROBE_PARAMS = (("offset", "m", PROBE_OFFSET),)
 
@@ -91,8 +117,8 @@ class SupportParams:
 @dataclass(frozen=True)
 class InterShaftParams:
     name: str
-    lp_disc: str
-    hp_disc: str
+    lp_disc: str               # LP body of the outer race
+    hp_disc: str               # HP body of the inner race
     x: float
     ky: float
     kz: float
@@ -102,9 +128,27 @@ class InterShaftParams:
 
 
 @dataclass(frozen=True)
-class CouplingParams:
-    x_c1: float                # m, coupling end C1 (on the D1 body)
-    x_c2: float                # m, coupling end C2 (on the D2 body)
+class ConnectorParams:
+    """Massless beam from (disc1, x1) to (disc2, x2), x1 < x2, both bodies on one rotor."""
+    name: str
+    disc1: str
+    x1: float                  # m, end 1 (a point of disc1's rigid body)
+    disc2: str
+    x2: float                  # m, end 2 (a point of disc2's rigid body)
+    EI: float                  # N m^2
+
+    @property
+    def length(self) -> float:
+        return self.x2 - self.x1
+
+
+@dataclass(frozen=True)
+class FlexibleShaftParams:
+    """Eq. 8: a shaft pinned at the planes of two supports, carrying `disc` between them."""
+    name: str
+    disc: str
+    start_support: str         # support at the front pin plane
+    end_support: str           # support at the rear pin plane
     EI: float                  # N m^2
 
 
@@ -124,15 +168,15 @@ class ProbeStation:
 
 @dataclass(frozen=True)
 class RotorConfig:
-    speed_ratio: float
+    speed_ratio: float                    # HP/LP (nominal: at the table's top with a table)
     discs: dict[str, DiscParams]
     supports: dict[str, SupportParams]
-    inter_shaft: InterShaftParams
-    coupling: CouplingParams
-    hp_shaft_EI: float
-    lpt_shaft_EI: float
+    inter_shaft_bearings: dict[str, InterShaftParams]
+    connectors: dict[str, ConnectorParams]
+    flexible_shafts: dict[str, FlexibleShaftParams]
     unbalance: tuple[UnbalanceParams, ...]
     probes: tuple[ProbeStation, ...]
+    hp_law: HpSpeedLaw | None = None      # None: HP = speed_ratio x LP
     source: str = "<memory>"
     raw: dict = field(default_factory=dict, repr=False, compare=False)
     extra: dict = field(default_factory=dict, repr=False, compare=False)
@@ -140,14 +184,44 @@ class RotorConfig:
     def with_changes(self, **changes) -> "RotorConfig":
         return replace(self, **changes)
 
+    @property
+    def speed_law(self) -> HpSpeedLaw:
+        return self.hp_law if self.hp_law is not None else HpSpeedLaw(self.speed_ratio)
+
+    def discs_of(self, rotor: str) -> list[str]:
+        return [n for n, d in self.discs.items() if d.rotor == rotor]
+
+    def rotor_of(self, part: str) -> str:
+        """The rotor a disc or a support belongs to (a support: its body's)."""
+        if part in self.discs:
+            return self.discs[part].rotor
+        return self.discs[self.supports[part].disc].rotor
+
 
 # Optional top-level sections other parts of the rig add to the same file
 # (e.g. the FE shaft geometry). Each maps a key to a validator
-# ``(section_value, where) -> object`` whose result lands in RotorConfig.extra.
-EXTRA_SECTIONS: dict[str, Any] = {"fe": lambda raw, where: __import__("rig_nodes.model.fe_config", fromlist=["parse_fe_section"]).parse_fe_section(raw, where)}  # noqa: E501
+# ``(section_value, where, discs) -> object`` whose result lands in RotorConfig.extra;
+# `discs` maps each rotor to its disc names (what the section may refer to).
+def _fe_section(raw: Any, where: str, discs: dict[str, tuple[str, ...]]) -> Any:
+    from rig_nodes.model.fe_config import parse_fe_section
+    return parse_fe_section(raw, where, discs)
 
-TOP_LEVEL = ("speed_ratio", "discs", "supports", "inter_shaft_bearing", "coupling",
-             "hp_shaft", "lpt_shaft", "unbalance", "probes")
+
+EXTRA_SECTIONS: dict[str, Any] = {"fe": _fe_section}
+
+REQUIRED = ("discs", "supports", "unbalance", "probes")
+OPTIONAL = ("speed_ratio", "hp_speed_table", "inter_shaft_bearing", "connectors",
+            "flexible_shafts")
+TOP_LEVEL = ("speed_ratio", "discs", "supports", "inter_shaft_bearing", "connectors",
+             "flexible_shafts", "unbalance", "probes")
+# Sections of the paper's fixed layout before the description was general: a file that
+# still has them gets told where their content goes now.
+LEGACY_SECTIONS = {"coupling": "connectors.coupling (end1: {disc: D1, x: ...}, end2: "
+                               "{disc: D2, x: ...}, EI: ...)",
+                   "hp_shaft": "connectors.hp_shaft (end1: {disc: D3}, end2: {disc: D4}, "
+                               "EI: ...)",
+                   "lpt_shaft": "flexible_shafts.lpt_shaft (disc: D2, start_support: B2, "
+                                "end_support: B5, EI: ...)"}
 
 
 def load_rotor_config(path: str | Path | None = None) -> RotorConfig:
@@ -165,85 +239,256 @@ def load_rotor_config(path: str | Path | None = None) -> RotorConfig:
 
 
 def rotor_config_from_dict(data: Any, source: str = "<memory>") -> RotorConfig:
-    v.check_keys("", data, TOP_LEVEL, tuple(EXTRA_SECTIONS))
-    ratio = _param("speed_ratio", data["speed_ratio"], "1", SPEED_RATIO)
+    if isinstance(data, dict):
+        for key, now in LEGACY_SECTIONS.items():
+            if key in data:
+                raise v.fail(key, "a section of the paper's fixed layout",
+                             f"the description is general now: write it as {now} "
+                             f"(config/rotors/paper.yaml is the paper's rotor)")
+    v.check_keys("", data, REQUIRED, OPTIONAL + tuple(EXTRA_SECTIONS))
+    ratio, law = _speed_law(data)
 
-    discs_raw = v.check_keys("discs", data["discs"], DISC_NAMES)
     discs = {}
-    for name in DISC_NAMES:
-        p = _params(f"discs.{name}", discs_raw[name], DISC_PARAMS)
-        discs[name] = DiscParams(name=name, rotor=DISC_ROTOR[name], **p)
+    for name, raw in _named("discs", data["discs"], MAX_DISCS, min_len=1).items():
+        where = f"discs.{name}"
+        v.check_keys(where, raw, ("rotor",) + tuple(k for k, _, _ in DISC_PARAMS))
+        rotor = v.choice(f"{where}.rotor", raw["rotor"], ROTOR_NAMES)
+        p = _params(where, {k: raw[k] for k, _, _ in DISC_PARAMS}, DISC_PARAMS)
+        discs[name] = DiscParams(name=name, rotor=rotor, **p)
+    for rotor in ROTOR_NAMES:
+        if not any(d.rotor == rotor for d in discs.values()):
+            raise v.fail("discs", sorted(discs),
+                         f"a dual rotor needs at least one disc with rotor: {rotor}")
+    names = list(discs)
 
-    sup_raw = v.check_keys("supports", data["supports"], tuple(GROUND_SUPPORT_DISC))
     supports = {}
-    for name, disc in GROUND_SUPPORT_DISC.items():
-        p = _params(f"supports.{name}", sup_raw[name], SUPPORT_PARAMS)
+    for name, raw in _named("supports", data["supports"], MAX_PARTS, min_len=1).items():
+        where = f"supports.{name}"
+        v.check_keys(where, raw, ("disc",) + tuple(k for k, _, _ in SUPPORT_PARAMS))
+        disc = _disc_ref(f"{where}.disc", raw["disc"], discs)
+        p = _params(where, {k: raw[k] for k, _, _ in SUPPORT_PARAMS}, SUPPORT_PARAMS)
         supports[name] = SupportParams(name=name, disc=disc, **p)
 
-    b4_raw = v.check_keys("inter_shaft_bearing", data["inter_shaft_bearing"], ("B4",))
-    p = _params("inter_shaft_bearing.B4", b4_raw["B4"], INTER_SHAFT_PARAMS)
-    inter_shaft = InterShaftParams(name="B4", lp_disc="D2", hp_disc="D4", **p)
+    bearings = {}
+    for name, raw in _named("inter_shaft_bearing", data.get("inter_shaft_bearing", {}),
+                            MAX_PARTS).items():
+        where = f"inter_shaft_bearing.{name}"
+        v.check_keys(where, raw, ("lp_disc", "hp_disc") + tuple(k for k, _, _ in
+                                                                 INTER_SHAFT_PARAMS))
+        lp = _disc_ref(f"{where}.lp_disc", raw["lp_disc"], discs, "LP")
+        hp = _disc_ref(f"{where}.hp_disc", raw["hp_disc"], discs, "HP")
+        p = _params(where, {k: raw[k] for k, _, _ in INTER_SHAFT_PARAMS}, INTER_SHAFT_PARAMS)
+        bearings[name] = InterShaftParams(name=name, lp_disc=lp, hp_disc=hp, **p)
 
-    coupling = CouplingParams(**_params("coupling", data["coupling"], COUPLING_PARAMS))
-    hp_ei = _params("hp_shaft", data["hp_shaft"], HP_SHAFT_PARAMS)["EI"]
-    lpt_ei = _params("lpt_shaft", data["lpt_shaft"], LPT_SHAFT_PARAMS)["EI"]
+    connectors = {}
+    for name, raw in _named("connectors", data.get("connectors", {}), MAX_PARTS).items():
+        connectors[name] = _connector(f"connectors.{name}", name, raw, discs)
 
-    unbalance = tuple(_unbalance(i, u) for i, u in enumerate(_list("unbalance", data["unbalance"])))
-    probes = tuple(_probe(i, p) for i, p in enumerate(_list("probes", data["probes"], min_len=1)))
-    names = [p.name for p in probes]
-    for i, n in enumerate(names):
-        if names.index(n) != i:
+    shafts = {}
+    for name, raw in _named("flexible_shafts", data.get("flexible_shafts", {}),
+                            MAX_PARTS).items():
+        shafts[name] = _flexible_shaft(f"flexible_shafts.{name}", name, raw, discs, supports)
+
+    _unique_names({"discs": discs, "supports": supports, "inter_shaft_bearing": bearings,
+                   "connectors": connectors, "flexible_shafts": shafts})
+    unbalance = tuple(_unbalance(i, u, names)
+                      for i, u in enumerate(_list("unbalance", data["unbalance"])))
+    probes = tuple(_probe(i, p, names)
+                   for i, p in enumerate(_list("probes", data["probes"], min_len=1)))
+    pnames = [p.name for p in probes]
+    for i, n in enumerate(pnames):
+        if pnames.index(n) != i:
             raise v.fail(f"probes[{i}].name", n, "probe station names must be unique")
 
-    extra = {k: EXTRA_SECTIONS[k](data[k], k) for k in EXTRA_SECTIONS if k in data}
+    by_rotor = {r: tuple(n for n, d in discs.items() if d.rotor == r) for r in ROTOR_NAMES}
+    extra = {k: EXTRA_SECTIONS[k](data[k], k, by_rotor) for k in EXTRA_SECTIONS if k in data}
     cfg = RotorConfig(speed_ratio=ratio, discs=discs, supports=supports,
-                      inter_shaft=inter_shaft, coupling=coupling, hp_shaft_EI=hp_ei,
-                      lpt_shaft_EI=lpt_ei, unbalance=unbalance, probes=probes,
+                      inter_shaft_bearings=bearings, connectors=connectors,
+                      flexible_shafts=shafts, unbalance=unbalance, probes=probes, hp_law=law,
                       source=source, raw=data, extra=extra)
     check_geometry(cfg)
     check_physics(cfg)
+    check_not_a_mechanism(cfg)
     return cfg
 
 
+def _speed_law(data: dict) -> tuple[float, HpSpeedLaw | None]:
+    """speed_ratio (any sign, |ratio| >= 0.1) or hp_speed_table, exactly one."""
+    given = [k for k in ("speed_ratio", "hp_speed_table") if k in data]
+    if not given:
+        raise ConfigError("speed_ratio: missing key (required: speed_ratio, HP = ratio x LP, "
+                          "negative for a counter-rotating HP spool; or hp_speed_table "
+                          "instead)")
+    if len(given) == 2:
+        raise v.fail("hp_speed_table", "given with speed_ratio",
+                     "give exactly one of speed_ratio (HP = ratio x LP) or hp_speed_table")
+    if given[0] == "speed_ratio":
+        ratio = _param("speed_ratio", data["speed_ratio"], "1", SPEED_RATIO)
+        if abs(ratio) < MIN_ABS_SPEED_RATIO:
+            raise v.fail("speed_ratio.value", ratio,
+                         f"must be {SPEED_RATIO[0]:g}..-{MIN_ABS_SPEED_RATIO:g} or "
+                         f"{MIN_ABS_SPEED_RATIO:g}..{SPEED_RATIO[1]:g} (1): HP at least a "
+                         f"tenth of LP; negative = HP spins against LP (counter-rotating)")
+        return ratio, None
+    where = "hp_speed_table"
+    raw = v.check_keys(where, data[where], ("lp_rpm", "hp_rpm"), ("meaning",))
+    cols = {}
+    for key in ("lp_rpm", "hp_rpm"):
+        col = raw[key]
+        if not isinstance(col, list) or not 2 <= len(col) <= MAX_TABLE_POINTS:
+            raise v.fail(f"{where}.{key}", _short(col),
+                         f"must be a list of 2..{MAX_TABLE_POINTS} speeds in r/min")
+        low = 0.0 if key == "lp_rpm" else -MAX_TABLE_RPM
+        cols[key] = [v.number(f"{where}.{key}[{i}]", _short(x), low=low, high=MAX_TABLE_RPM,
+                              unit="r/min") for i, x in enumerate(col)]
+    lp, hp = cols["lp_rpm"], cols["hp_rpm"]
+    if len(lp) != len(hp):
+        raise v.fail(f"{where}.hp_rpm", f"{len(hp)} values",
+                     f"must have as many values as lp_rpm ({len(lp)})")
+    for i in range(1, len(lp)):
+        if not lp[i] > lp[i - 1]:
+            raise v.fail(f"{where}.lp_rpm[{i}]", lp[i],
+                         f"must be greater than lp_rpm[{i - 1}] ({lp[i - 1]:g}): LP ascending")
+    if min(hp) < 0 < max(hp):
+        raise v.fail(f"{where}.hp_rpm", _short(hp),
+                     "must not change sign: the HP spool turns one way (all >= 0 co-rotating, "
+                     "all <= 0 counter-rotating)")
+    if lp[-1] <= 0 or hp[-1] == 0:
+        raise v.fail(f"{where}.hp_rpm[{len(hp) - 1}]", hp[-1],
+                     "the table's top point must have LP > 0 and HP != 0")
+    law = HpSpeedLaw(hp[-1] / lp[-1], tuple(lp), tuple(hp))
+    return law.ratio, law
+
+
+def _named(where: str, raw: Any, max_len: int, min_len: int = 0) -> dict[str, Any]:
+    """A mapping name -> part, names usable in channel names (letters, digits, _)."""
+    if not isinstance(raw, dict) or not min_len <= len(raw) <= max_len:
+        raise v.fail(where, _short(raw), f"must be a mapping of {min_len}..{max_len} named "
+                                         f"parts (name: {{...}})")
+    for name in raw:
+        if not isinstance(name, str) or not name or not name.replace("_", "").isalnum() \
+                or not name.isascii() or len(name) > 40:
+            raise v.fail(f"{where}: name", _short(name),
+                         "must be 1..40 ASCII letters, digits and _ (names are used in "
+                         "channel names)")
+    return raw
+
+
+def _disc_ref(where: str, raw: Any, discs: dict[str, DiscParams],
+              rotor: str | None = None) -> str:
+    name = v.choice(where, raw, discs)
+    if rotor is not None and discs[name].rotor != rotor:
+        allowed = [n for n, d in discs.items() if d.rotor == rotor]
+        raise v.fail(where, name, f"must be a disc of the {rotor} rotor ({', '.join(allowed)}); "
+                                  f"{name} is on the {discs[name].rotor} rotor")
+    return name
+
+
+def _connector(where: str, name: str, raw: Any, discs: dict[str, DiscParams]) -> ConnectorParams:
+    v.check_keys(where, raw, ("end1", "end2", "EI"))
+    ends = []
+    for key in ("end1", "end2"):
+        end = v.check_keys(f"{where}.{key}", raw[key], ("disc",), ("x",))
+        disc = _disc_ref(f"{where}.{key}.disc", end["disc"], discs)
+        x = (_param(f"{where}.{key}.x", end["x"], "m", POSITION) if "x" in end
+             else discs[disc].x)
+        ends.append((disc, x))
+    (d1, x1), (d2, x2) = ends
+    if discs[d1].rotor != discs[d2].rotor:
+        raise v.fail(f"{where}.end2.disc", d2,
+                     f"must be on the {discs[d1].rotor} rotor like end1 ({d1}): a beam "
+                     f"connector joins bodies of one rotor; between the rotors use an "
+                     f"inter_shaft_bearing")
+    if not x2 > x1:
+        raise v.fail(f"{where}.end2.x", x2, f"must be greater than end1's x ({x1:g} m): a "
+                                            f"connector runs front to rear, positive length")
+    ei = _params(where, {"EI": raw["EI"]}, CONNECTOR_PARAMS)["EI"]
+    return ConnectorParams(name=name, disc1=d1, x1=x1, disc2=d2, x2=x2, EI=ei)
+
+
+def _flexible_shaft(where: str, name: str, raw: Any, discs: dict[str, DiscParams],
+                    supports: dict[str, SupportParams]) -> FlexibleShaftParams:
+    v.check_keys(where, raw, ("disc", "start_support", "end_support", "EI"))
+    disc = _disc_ref(f"{where}.disc", raw["disc"], discs)
+    start = v.choice(f"{where}.start_support", raw["start_support"], supports)
+    end = v.choice(f"{where}.end_support", raw["end_support"], supports)
+    ei = _params(where, {"EI": raw["EI"]}, FLEXIBLE_SHAFT_PARAMS)["EI"]
+    x0, x, x1 = supports[start].x, discs[disc].x, supports[end].x
+    if not x0 < x < x1:
+        raise v.fail(f"discs.{disc}.x.value", x,
+                     f"the disc of {where} must lie strictly between the {start} plane "
+                     f"({x0:g} m) and the {end} plane ({x1:g} m), the pinned ends of the "
+                     f"flexible shaft")
+    for key, s in (("start_support", start), ("end_support", end)):
+        if discs[supports[s].disc].rotor != discs[disc].rotor:
+            raise v.fail(f"{where}.{key}", s, f"must support the {discs[disc].rotor} rotor "
+                                              f"that carries {disc}")
+    return FlexibleShaftParams(name=name, disc=disc, start_support=start, end_support=end, EI=ei)
+
+
+def _unique_names(sections: dict[str, dict]) -> None:
+    """Parts share one namespace: bearing-force channels, element and fault lookups."""
+    seen: dict[str, str] = {}
+    for section, parts in sections.items():
+        for name in parts:
+            if name in seen:
+                raise v.fail(f"{section}.{name}", name,
+                             f"is already the name of {seen[name]}.{name}; every disc, "
+                             f"support, bearing, connector and shaft needs its own name")
+            seen[name] = section
+
+
 def check_geometry(cfg: RotorConfig) -> None:
-    """The axial layout the rigid-flexible model assumes (paper Fig. 1)."""
-    d, s, c = cfg.discs, cfg.supports, cfg.coupling
-    b2, b5 = s["B2"].x, s["B5"].x
-    if not b2 < d["D2"].x < b5:
-        raise v.fail("discs.D2.x.value", d["D2"].x,
-                     f"the LPT disc must lie strictly between the B2 plane ({b2:g} m) and "
-                     f"the B5 plane ({b5:g} m), the ends of the flexible LPT shaft")
-    if not c.x_c1 < c.x_c2:
-        raise v.fail("coupling.x_c2.value", c.x_c2,
-                     f"must be greater than coupling.x_c1 ({c.x_c1:g} m): the coupling has "
-                     f"positive length")
-    if not d["D3"].x < d["D4"].x:
-        raise v.fail("discs.D4.x.value", d["D4"].x,
-                     f"must be greater than discs.D3.x ({d['D3'].x:g} m): the HP shaft runs "
-                     f"from D3 to D4")
+    """Checks that need several sections (the rest is checked where each part is read)."""
+    for s in cfg.flexible_shafts.values():
+        if s.start_support == s.end_support:
+            raise v.fail(f"flexible_shafts.{s.name}.end_support", s.end_support,
+                         "must differ from start_support: a shaft is pinned at two planes")
+
+
+def check_not_a_mechanism(cfg: RotorConfig) -> None:
+    """Every body held: K positive definite on the M metric (no motion without strain)."""
+    from scipy.linalg import eigh
+
+    from rig_nodes.model.lumped import build_lumped
+    system = build_lumped(cfg)
+    lam, vec = eigh(system.K, system.M)
+    if lam[0] > MECHANISM_RTOL * lam[-1]:
+        return
+    free = vec[:, 0]
+    energy = {n: (d.mass * float(np.sum(free[list(d.dofs[:2])] ** 2)),
+                  d.diametral_inertia * float(np.sum(free[list(d.dofs[2:])] ** 2)))
+              for n, d in system.discs.items()}
+    body = max(energy, key=lambda n: sum(energy[n]))
+    motion = "translate" if energy[body][0] >= energy[body][1] else "tilt"
+    raise v.fail(f"discs.{body}", f"free to {motion}",
+                 f"the rotor is a mechanism: {body} can {motion} without straining any "
+                 f"support, bearing, connector or flexible shaft; each body must be held "
+                 f"(e.g. two supports, or one support and a connector)")
 
 
 def _list(where: str, value: Any, min_len: int = 0) -> list:
-    if not isinstance(value, list) or len(value) < min_len:
-        raise v.fail(where, value, f"must be a list with at least {min_len} entries")
+    if not isinstance(value, list) or not min_len <= len(value) <= MAX_PARTS:
+        raise v.fail(where, _short(value), f"must be a list with {min_len}..{MAX_PARTS} "
+                                           f"entries")
     return value
 
 
-def _unbalance(i: int, raw: Any) -> UnbalanceParams:
+def _unbalance(i: int, raw: Any, discs: list[str]) -> UnbalanceParams:
     where = f"unbalance[{i}]"
     v.check_keys(where, raw, ("disc", "amount", "phase"))
-    disc = v.choice(f"{where}.disc", raw["disc"], DISC_NAMES)
+    disc = v.choice(f"{where}.disc", raw["disc"], discs)
     p = _params(where, {k: raw[k] for k in ("amount", "phase")}, UNBALANCE_PARAMS)
     return UnbalanceParams(disc=disc, amount=p["amount"], phase_deg=p["phase"])
 
 
-def _probe(i: int, raw: Any) -> ProbeStation:
+def _probe(i: int, raw: Any, discs: list[str]) -> ProbeStation:
     where = f"probes[{i}]"
     v.check_keys(where, raw, ("name", "disc", "offset"))
     name = v.string(f"{where}.name", raw["name"])
     if not name.replace("_", "").isalnum():
         raise v.fail(f"{where}.name", name, "must contain only letters, digits and _")
-    disc = v.choice(f"{where}.disc", raw["disc"], DISC_NAMES)
+    disc = v.choice(f"{where}.disc", raw["disc"], discs)
     offset = _params(where, {"offset": raw["offset"]}, PROBE_PARAMS)["offset"]
     return ProbeStation(name=name, disc=disc, offset=offset)
 

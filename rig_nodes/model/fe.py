@@ -41,7 +41,7 @@ import numpy as np
 
 from rig_nodes import validation as v
 from rig_nodes.errors import ConfigError
-from rig_nodes.model.config import DISC_ROTOR, GROUND_SUPPORT_DISC, RotorConfig
+from rig_nodes.model.config import RotorConfig
 from rig_nodes.model.elements import Attachment, GroundSupport, InterShaftBearing, RigidDisc
 from rig_nodes.model.fe_beam import ShaftElement
 from rig_nodes.model.fe_config import ROTOR_SECTIONS, FEConfig
@@ -63,14 +63,16 @@ def fe_config_of(cfg: RotorConfig) -> FEConfig:
 
 
 def rotor_planes(cfg: RotorConfig, rotor: str) -> list[tuple[str, float]]:
-    """(name, x) of every plane where the FE needs a node on one rotor."""
-    d, c, b4 = cfg.discs, cfg.coupling, cfg.inter_shaft
+    """(name, x) of every plane where the FE needs a node on one rotor: its discs, the
+    supports acting on its bodies, every inter-shaft bearing, its connectors' ends
+    and its probes."""
+    d = cfg.discs
     planes = [(n, p.x) for n, p in d.items() if p.rotor == rotor]
-    planes += [(s.name, s.x) for s in cfg.supports.values()
-               if DISC_ROTOR[GROUND_SUPPORT_DISC[s.name]] == rotor]
-    planes.append((b4.name, b4.x))
-    if rotor == "LP":
-        planes += [("C1", c.x_c1), ("C2", c.x_c2)]
+    planes += [(s.name, s.x) for s in cfg.supports.values() if d[s.disc].rotor == rotor]
+    planes += [(b.name, b.x) for b in cfg.inter_shaft_bearings.values()]
+    for c in cfg.connectors.values():
+        if d[c.disc1].rotor == rotor:
+            planes += [(f"{c.name} end1", c.x1), (f"{c.name} end2", c.x2)]
     planes += [(f"probe {p.name}", d[p.disc].x + p.offset) for p in cfg.probes
                if d[p.disc].rotor == rotor]
     return planes
@@ -99,16 +101,22 @@ def mesh_nodes(planes: list[float], n_nodes: int) -> np.ndarray:
 
 
 def equivalent_bearings(cfg: RotorConfig) -> dict[str, float]:
-    """Added stiffness (N/m) of the paper's pinned LPT shaft, seen as springs at its pins.
+    """Added stiffness (N/m) of each pinned flexible shaft (Eq. 8), seen as springs at
+    its pins, summed per support.
 
-    Exact for Eq. 8: a load (P, M) on D2 leaves pin reactions R2, R5 and the
-    bending moment is R2·s on the B2 side, R5·s on the B5 side, so the strain
-    energy is R2² a³/(6EI) + R5² b³/(6EI): two springs 3EI/a³, 3EI/b³ at the
-    pins, on the rigid D2 body, in parallel with the supports there.
+    Exact for Eq. 8: a load (P, M) on the disc leaves pin reactions R_s, R_e and the
+    bending moment is R_s·s on the start side, R_e·s on the end side, so the strain
+    energy is R_s² a³/(6EI) + R_e² b³/(6EI): two springs 3EI/a³, 3EI/b³ at the
+    pins, on the rigid body of the disc, in parallel with the supports there.
     """
-    d2, s = cfg.discs["D2"].x, cfg.supports
-    a, b = d2 - s["B2"].x, s["B5"].x - d2
-    return {"B2": 3 * cfg.lpt_shaft_EI / a**3, "B5": 3 * cfg.lpt_shaft_EI / b**3}
+    out: dict[str, float] = {}
+    for f in cfg.flexible_shafts.values():
+        x = cfg.discs[f.disc].x
+        a = x - cfg.supports[f.start_support].x
+        b = cfg.supports[f.end_support].x - x
+        out[f.start_support] = out.get(f.start_support, 0.0) + 3 * f.EI / a**3
+        out[f.end_support] = out.get(f.end_support, 0.0) + 3 * f.EI / b**3
+    return out
 
 
 def build_fe(cfg: RotorConfig, fe: FEConfig | None = None, name: str = "fe") -> RotorSystem:
@@ -147,11 +155,11 @@ def build_fe(cfg: RotorConfig, fe: FEConfig | None = None, name: str = "fe") -> 
     extra = equivalent_bearings(cfg) if fe.lpt_shaft == "equivalent_bearings" else {}
     for s in cfg.supports.values():
         k = extra.get(s.name, 0.0)
-        elements.append(GroundSupport(s.name, node_at(DISC_ROTOR[s.disc], s.x), s.ky + k,
+        elements.append(GroundSupport(s.name, node_at(cfg.discs[s.disc].rotor, s.x), s.ky + k,
                                       s.kz + k, s.cy, s.cz))
-    b4 = cfg.inter_shaft
-    elements.append(InterShaftBearing(b4.name, node_at("LP", b4.x), node_at("HP", b4.x),
-                                      b4.ky, b4.kz, b4.k_theta, b4.cy, b4.cz))
+    for b in cfg.inter_shaft_bearings.values():
+        elements.append(InterShaftBearing(b.name, node_at("LP", b.x), node_at("HP", b.x),
+                                          b.ky, b.kz, b.k_theta, b.cy, b.cz))
     probes = [(p.name, node_at(cfg.discs[p.disc].rotor, cfg.discs[p.disc].x + p.offset),
                cfg.discs[p.disc].rotor) for p in cfg.probes]
     stations = {}
@@ -161,7 +169,7 @@ def build_fe(cfg: RotorConfig, fe: FEConfig | None = None, name: str = "fe") -> 
     labels = [f"{rotor}{i:02d}.{q}" for rotor in ROTORS
               for i in range(len(nodes[rotor][0])) for q in DOF_NAMES]
     system = build_system(name, elements, n_dof, discs, probes, cfg.speed_ratio,
-                          dof_labels=labels, stations=stations)
+                          dof_labels=labels, stations=stations, hp_law=cfg.hp_law)
     return with_basis(system, fe.reduction_modes)
 
 

@@ -31,7 +31,8 @@ SECTION_PARAMS = (("x_start", "m", POSITION), ("x_end", "m", POSITION),
                   ("outer_diameter", "m", DIAMETER), ("inner_diameter", "m", (0.0, DIAMETER[1])))
 SECTION_KEYS = ("name", "material", "mass_from") + tuple(k for k, _, _ in SECTION_PARAMS)
 ROTOR_SECTIONS = {"LP": "lp_sections", "HP": "hp_sections"}
-ROTOR_DISCS = {"LP": ("D1", "D2"), "HP": ("D3", "D4")}
+# The paper's discs per rotor: what mass_from may name when no description is given.
+PAPER_DISCS = {"LP": ("D1", "D2"), "HP": ("D3", "D4")}
 MIN_NODES = 2
 # Assembly is dense (n_dof^2 per element) and the full model's eigenproblem grows
 # with n_dof^3: 200 nodes per rotor (1600 DOF, ~10 s to build) is far past the
@@ -80,8 +81,11 @@ class FEConfig:
         raise KeyError(name)
 
 
-def parse_fe_section(raw, where: str = "fe") -> FEConfig:
-    """Validate the `fe:` mapping; errors name the dotted field, value and range."""
+def parse_fe_section(raw, where: str = "fe",
+                     discs: dict[str, tuple[str, ...]] | None = None) -> FEConfig:
+    """Validate the `fe:` mapping; errors name the dotted field, value and range.
+    `discs`: the description's disc names per rotor (what ``mass_from`` may name)."""
+    discs = PAPER_DISCS if discs is None else discs
     v.check_keys(where, raw, ("mesh", "reduction_modes", "lpt_shaft", "shaft_mass", "materials",
                               "lp_sections", "hp_sections"), ("fit",))
     mesh = v.check_keys(f"{where}.mesh", raw["mesh"], ("lp_nodes", "hp_nodes"))
@@ -97,7 +101,7 @@ def parse_fe_section(raw, where: str = "fe") -> FEConfig:
     materials = {name: _material(f"{where}.materials.{name}", name, m)
                  for name, m in mats_raw.items()}
 
-    sections = {rotor: _sections(f"{where}.{key}", raw[key], materials, ROTOR_DISCS[rotor])
+    sections = {rotor: _sections(f"{where}.{key}", raw[key], materials, discs[rotor])
                 for rotor, key in ROTOR_SECTIONS.items()}
     names = [s.name for secs in sections.values() for s in secs]
     for n in names:

@@ -17,6 +17,42 @@ import numpy as np
 from rig_nodes.model.elements import Attachment, Element
 
 ROTORS = ("LP", "HP")
+DIRECTIONS = ("y", "z", "theta_y", "theta_z")
+RAD_S_PER_RPM_ = 2 * np.pi / 60
+
+
+@dataclass(frozen=True)
+class HpSpeedLaw:
+    """HP speed as a function of LP: ``ratio`` x LP, or the table HP(LP) (r/min, linear
+    between points) when given. A negative HP speed is a counter-rotating HP spool: it
+    spins about −x while LP spins about +x (docs/conventions.md)."""
+    ratio: float
+    lp_rpm: tuple[float, ...] | None = None
+    hp_rpm: tuple[float, ...] | None = None
+
+    @property
+    def direction(self) -> int:
+        """+1 co-rotating, −1 counter-rotating."""
+        return 1 if self.ratio > 0 else -1
+
+    def __call__(self, omega_lp):
+        lp = np.asarray(omega_lp, dtype=float)
+        if self.lp_rpm is None:
+            return self.ratio * lp
+        top = self.lp_rpm[-1] * RAD_S_PER_RPM_
+        if np.any(lp > top * (1 + 1e-9)):
+            from rig_nodes.errors import RigError
+            raise RigError(f"LP {float(np.max(lp)) / RAD_S_PER_RPM_:.0f} r/min: beyond the "
+                           f"hp_speed_table (LP {self.lp_rpm[0]:g}..{self.lp_rpm[-1]:g} r/min); "
+                           f"extend the table or sweep less far")
+        return np.interp(lp, np.asarray(self.lp_rpm) * RAD_S_PER_RPM_,
+                         np.asarray(self.hp_rpm) * RAD_S_PER_RPM_)
+
+    def describe(self) -> str:
+        if self.lp_rpm is None:
+            sense = "co-rotating" if self.ratio > 0 else "counter-rotating"
+            return f"HP = {self.ratio:g} x LP ({sense})"
+        return f"HP = table(LP), {len(self.lp_rpm)} points"
 
 
 @dataclass(frozen=True)
@@ -34,7 +70,7 @@ class RotorSystem:
     K: np.ndarray
     C: np.ndarray
     G: dict[str, np.ndarray]              # per rotor, per unit spin speed (rad/s)
-    speed_ratio: float                    # default HP/LP ratio
+    speed_ratio: float                    # default HP/LP ratio (< 0: counter-rotating)
     discs: dict[str, "DiscInfo"]
     probe_channels: list[Channel]
     probe_matrix: np.ndarray              # (n_probe_channels, n_dof): displacement, m
@@ -48,6 +84,8 @@ class RotorSystem:
     # forced responses are then solved for q = basis @ p and mapped back to q, so
     # every consumer still sees physical DOFs (rig_nodes/model/fe_reduction.py).
     basis: np.ndarray | None = field(default=None, repr=False)
+    # HP(LP) of the description (None: speed_ratio x LP).
+    hp_law: HpSpeedLaw | None = field(default=None, repr=False)
 
     @property
     def n_dof(self) -> int:
@@ -67,7 +105,39 @@ class RotorSystem:
         return cached
 
     def hp_speed(self, omega_lp, ratio: float | None = None):
+        """HP speed (rad/s, signed) at LP speed(s): `ratio` x LP if given, else the law."""
+        if ratio is None and self.hp_law is not None:
+            return self.hp_law(omega_lp)
         return (self.speed_ratio if ratio is None else ratio) * np.asarray(omega_lp)
+
+    # ---- lookups by name (faults, sensors and reports find parts of the model by name)
+
+    def element(self, name: str) -> Element:
+        """The element (disc, support, bearing, connector, shaft) of that name."""
+        for el in self.elements:
+            if getattr(el, "name", None) == name:
+                return el
+        names = [getattr(e, "name", "") for e in self.elements]
+        raise KeyError(f"{name!r}: no element of the {self.name} model has this name; "
+                       f"there are {', '.join(n for n in names if '.' not in n)}")
+
+    def body_dofs(self, name: str, direction: str | None = None) -> tuple[int, ...]:
+        """Global DOF indices (y, z, θy, θz) of a named disc's body, or of one direction."""
+        if name not in self.discs:
+            raise KeyError(f"{name!r}: not a disc of the {self.name} model "
+                           f"({', '.join(self.discs)})")
+        dofs = self.discs[name].dofs
+        if direction is None:
+            return dofs
+        if direction not in DIRECTIONS:
+            raise KeyError(f"direction {direction!r}: allowed {', '.join(DIRECTIONS)}")
+        return (dofs[DIRECTIONS.index(direction)],)
+
+    def point_map(self, name: str) -> np.ndarray:
+        """(rows, n_dof) map q -> the local coordinates of a named element: (y, z, θy, θz)
+        of a disc's centre, (y, z) of a support's point, LP − HP of an inter-shaft
+        bearing, both ends of a connector."""
+        return self.element(name).transform(self.n_dof)
 
     def disc_dofs(self) -> list[int]:
         return [i for d in self.discs.values() for i in d.dofs]
@@ -114,7 +184,8 @@ class DiscInfo:
 def build_system(name: str, elements: list[Element], n_dof: int, discs: dict[str, DiscInfo],
                  probes: list[tuple], speed_ratio: float = 1.0,
                  dof_labels: list[str] | None = None,
-                 stations: dict | None = None) -> RotorSystem:
+                 stations: dict | None = None,
+                 hp_law: HpSpeedLaw | None = None) -> RotorSystem:
     """Assemble a RotorSystem from elements; probes are (station name, point[, rotor]).
 
     Bearing-force channels are made for every GroundSupport and
@@ -139,7 +210,7 @@ def build_system(name: str, elements: list[Element], n_dof: int, discs: dict[str
         bearing_channels=b_channels,
         bearing_stiffness_map=b_k if len(b_k) else np.zeros((0, n_dof)),
         bearing_damping_map=b_c if len(b_c) else np.zeros((0, n_dof)),
-        stations=stations or {}, elements=elements)
+        stations=stations or {}, elements=elements, hp_law=hp_law)
 
 
 def assemble(elements: list[Element], n_dof: int) -> dict[str, np.ndarray]:

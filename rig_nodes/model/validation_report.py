@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from rig_nodes.model.characters import energy_shares, mode_character
-from rig_nodes.model.config import DISC_NAMES, RotorConfig
+from rig_nodes.model.config import RotorConfig
 from rig_nodes.model.fe import build_fe, equivalent_bearings, fe_config_of
 from rig_nodes.model.fe_beam import ShaftElement, TubeSection, shear_parameter
 from rig_nodes.model.fe_fit import static_mismatch
@@ -70,7 +70,7 @@ def _with_all_discs(shape: np.ndarray, system: RotorSystem, reference: dict):
     n = len(shape)
     zero = tuple(range(n, n + 4))
     discs = {k: system.discs[k] if k in system.discs else replace(reference[k], dofs=zero)
-             for k in DISC_NAMES}
+             for k in reference}
     return np.concatenate([shape, np.zeros(4)]), discs
 
 
@@ -257,12 +257,14 @@ def explain(pair: ModePair, case: CaseComparison, lumped: RotorSystem, fe: Rotor
 
 def series_lpt_config(cfg: RotorConfig, fe_cfg):
     """The physical reading of the lumped LPT shaft: the config's B2/B5 in series with a
-    solid steel shaft of E_s I_s between the B2 and B5 planes (the rest unchanged)."""
-    b2, b5 = cfg.supports["B2"].x, cfg.supports["B5"].x
+    solid steel shaft of E_s I_s between the B2 and B5 planes (the rest unchanged).
+    For a description with one flexible shaft: its pin supports and EI."""
+    shaft = next(iter(cfg.flexible_shafts.values()))
+    b2, b5 = cfg.supports[shaft.start_support].x, cfg.supports[shaft.end_support].x
     sections = []
     steel = fe_cfg.materials.get("steel") or max(fe_cfg.materials.values(),
                                                  key=lambda mat: mat.density)
-    d = (64 * cfg.lpt_shaft_EI / (math.pi * steel.E)) ** 0.25
+    d = (64 * shaft.EI / (math.pi * steel.E)) ** 0.25
     for s in fe_cfg.sections["LP"]:
         if s.x_start < b5 and s.x_end > b2 and s.name == "lpt_rotor":
             sections.append(replace(s, name="lpt_stub", x_end=b2))
@@ -287,7 +289,7 @@ def variant_systems(cfg: RotorConfig, fe_cfg) -> dict:
         "shaft mass added": ("shaft mass on top of the lumped disc masses (shaft_mass: added)",
                              lambda r: added if r is None else rotor_alone(added, r)),
     }
-    if "lpt_rotor" in [s.name for s in fe_cfg.sections["LP"]]:
+    if len(cfg.flexible_shafts) == 1 and "lpt_rotor" in [s.name for s in fe_cfg.sections["LP"]]:
         series = build_fe(cfg, series_lpt_config(cfg, fe_cfg))
         out["LPT shaft in series"] = (
             "config B2/B5 in series with a solid steel LPT shaft of E_s I_s (physical reading)",

@@ -60,7 +60,7 @@ CONFIGS = {
     "damping text": (edited('cy: {value: 200.0', 'cy: {value: "soft"'),
                      "supports.B1.cy.value = 'soft'"),
     "wrong unit": (edited('EI: {value: 8.0e3, unit: "N*m^2"', 'EI: {value: 8.0e3, unit: "N*mm^2"'),
-                   "lpt_shaft.EI.unit = 'N*mm^2': must be 'N*m^2'"),
+                   "flexible_shafts.lpt_shaft.EI.unit = 'N*mm^2': must be 'N*m^2'"),
     "unknown key": (edited("    mass: {value: 12.0", "    masss: {value: 12.0"),
                     "discs.D1.masss: unknown key"),
     "missing key": (edited("    kz: {value: 2.8e5, unit: N/m, meaning: \"B2 stiffness in z\"}\n",

@@ -90,8 +90,8 @@ def test_the_papers_lpt_shaft_is_exactly_two_springs_at_its_pins(cfg):
     k_paper, k_springs = assemble(els, 16)["K"], assemble(swapped, 16)["K"]
     assert np.abs(k_paper - k_springs).max() < 1e-9 * np.abs(k_paper).max()
     a, b = cfg.discs["D2"].x - cfg.supports["B2"].x, cfg.supports["B5"].x - cfg.discs["D2"].x
-    assert extra == pytest.approx({"B2": 3 * cfg.lpt_shaft_EI / a**3,
-                                   "B5": 3 * cfg.lpt_shaft_EI / b**3})
+    ei = cfg.flexible_shafts["lpt_shaft"].EI
+    assert extra == pytest.approx({"B2": 3 * ei / a**3, "B5": 3 * ei / b**3})
 
 
 def test_coupled_first_three_modes_meet_the_acceptance(report):

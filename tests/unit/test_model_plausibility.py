@@ -38,8 +38,9 @@ def scaled(k=1.0, m=1.0, c=1.0):
                     b[key]["value"] *= k
             for key in ("cy", "cz"):
                 b[key]["value"] *= c
-    for section in ("coupling", "hp_shaft", "lpt_shaft"):
-        d[section]["EI"]["value"] *= k
+    for section in ("connectors", "flexible_shafts"):
+        for part in d[section].values():
+            part["EI"]["value"] *= k
     return rotor_config_from_dict(d)
 
 

@@ -61,17 +61,18 @@ def test_gyroscopic_skew_symmetric_per_rotor(system, cfg):
 
 
 def test_eq9_legible_terms(system, cfg):
-    K, d, s, b4, c = system.K, cfg.discs, cfg.supports, cfg.inter_shaft, cfg.coupling
+    K, d, s = system.K, cfg.discs, cfg.supports
+    b4, c = cfg.inter_shaft_bearings["B4"], cfg.connectors["coupling"]
     a1 = d["D1"].x - s["B1"].x
-    c1, c2 = c.x_c1 - d["D1"].x, d["D2"].x - c.x_c2
-    Lc = c.x_c2 - c.x_c1
+    c1, c2 = c.x1 - d["D1"].x, d["D2"].x - c.x2
+    Lc = c.x2 - c.x1
     a2, a5 = d["D2"].x - s["B2"].x, s["B5"].x - d["D2"].x
     a41, a34 = d["D2"].x - b4.x, b4.x - d["D4"].x
     a3, Lh = d["D3"].x - s["B3"].x, d["D4"].x - d["D3"].x
     Ll, b = s["B5"].x - s["B2"].x, s["B5"].x - d["D2"].x
     kc = 12 * c.EI / Lc**3
     k1, k2, k3, k5 = s["B1"].ky, s["B2"].ky, s["B3"].ky, s["B5"].ky
-    EsIs, EgIg = cfg.lpt_shaft_EI, cfg.hp_shaft_EI
+    EsIs, EgIg = cfg.flexible_shafts["lpt_shaft"].EI, cfg.connectors["hp_shaft"].EI
     expect = {
         # D1, y row
         ("D1", Y, "D1", Y): k1 + kc,

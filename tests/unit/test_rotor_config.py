@@ -34,10 +34,18 @@ def broken(raw, path, value=None, delete=False):
     (("supports", "B3", "ky", "value"), math.nan, "supports.B3.ky.value = nan: must be a finite number >= 1000 and <= 1e+10 (N/m)"),
     (("supports", "B5", "cz", "value"), -1.0, "supports.B5.cz.value = -1.0: must be a finite number >= 0 and <= 1e+06 (N*s/m)"),
     (("inter_shaft_bearing", "B4", "k_theta", "value"), "stiff", "inter_shaft_bearing.B4.k_theta.value = 'stiff'"),
-    (("lpt_shaft", "EI", "unit"), "N*mm^2", "lpt_shaft.EI.unit = 'N*mm^2': must be 'N*m^2'"),
-    (("speed_ratio", "value"), math.inf, "speed_ratio.value = inf: must be a finite number >= 0.1 and <= 10 (1)"),
-    (("discs", "D2", "x", "value"), 1.3, "the LPT disc must lie strictly between the B2 plane"),
-    (("coupling", "x_c2", "value"), 0.1, "coupling.x_c2.value = 0.1: must be greater than coupling.x_c1"),
+    (("flexible_shafts", "lpt_shaft", "EI", "unit"), "N*mm^2", "flexible_shafts.lpt_shaft.EI.unit = 'N*mm^2': must be 'N*m^2'"),
+    (("speed_ratio", "value"), math.inf, "speed_ratio.value = inf: must be a finite number >= -10 and <= 10 (1)"),
+    (("speed_ratio", "value"), 0.05, "speed_ratio.value = 0.05: must be -10..-0.1 or 0.1..10 (1)"),
+    (("discs", "D2", "x", "value"), 1.3, "discs.D2.x.value = 1.3: the disc of flexible_shafts.lpt_shaft must lie strictly between the B2 plane (0.45 m) and the B5 plane (1.25 m)"),
+    (("connectors", "coupling", "end2", "x", "value"), 0.1, "connectors.coupling.end2.x = 0.1: must be greater than end1's x (0.2 m)"),
+    (("connectors", "coupling", "end2", "disc"), "D3", "connectors.coupling.end2.disc = 'D3': must be on the LP rotor like end1 (D1)"),
+    (("connectors", "hp_shaft", "end1", "disc"), "D9", "connectors.hp_shaft.end1.disc = 'D9': must be one of D1, D2, D3, D4"),
+    (("supports", "B3", "disc"), "D7", "supports.B3.disc = 'D7': must be one of D1, D2, D3, D4"),
+    (("inter_shaft_bearing", "B4", "hp_disc"), "D2", "inter_shaft_bearing.B4.hp_disc = 'D2': must be a disc of the HP rotor (D3, D4); D2 is on the LP rotor"),
+    (("flexible_shafts", "lpt_shaft", "end_support", ), "B9", "flexible_shafts.lpt_shaft.end_support = 'B9': must be one of B1, B2, B3, B5"),
+    (("flexible_shafts", "lpt_shaft", "start_support", ), "B3", "flexible_shafts.lpt_shaft.start_support = 'B3': must support the LP rotor"),
+    (("discs", "D3", "rotor"), "IP", "discs.D3.rotor = 'IP': must be one of LP, HP"),
     (("probes", 0, "disc"), "D7", "probes[0].disc = 'D7': must be one of D1, D2, D3, D4"),
     (("unbalance", 1, "amount", "value"), -1e-4, "unbalance[1].amount.value = -0.0001"),
 ])
@@ -48,12 +56,12 @@ def test_bad_values_are_named(raw, path, value, expected):
 
 
 def test_unknown_and_missing_keys(raw):
-    with pytest.raises(ConfigError, match=r"discs\.D1\.masss: unknown key; allowed keys here: x, mass"):
+    with pytest.raises(ConfigError, match=r"discs\.D1\.masss: unknown key; allowed keys here: rotor, x, mass"):
         rotor_config_from_dict(broken(raw, ("discs", "D1", "masss"), {"value": 1, "unit": "kg"}))
     with pytest.raises(ConfigError, match=r"supports\.B2\.kz: missing key"):
         rotor_config_from_dict(broken(raw, ("supports", "B2", "kz"), delete=True))
-    with pytest.raises(ConfigError, match=r"^hp_shaft: missing key"):
-        rotor_config_from_dict(broken(raw, ("hp_shaft",), delete=True))
+    with pytest.raises(ConfigError, match=r"^speed_ratio: missing key"):
+        rotor_config_from_dict(broken(raw, ("speed_ratio",), delete=True))
     with pytest.raises(ConfigError, match=r"^gearbox: unknown key"):
         rotor_config_from_dict(broken(raw, ("gearbox",), {}))
 

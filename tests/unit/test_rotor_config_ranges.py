@@ -18,7 +18,7 @@ from rig_nodes.validation import load_yaml
 # The ranges this file promises (low, high, unit; by the parameter's key). They are
 # stated here independently of the code, as the specification the loader must meet.
 RANGES = {
-    "speed_ratio": (0.1, 10.0, "1"),
+    "speed_ratio": (-10.0, 10.0, "1"),     # and |ratio| >= 0.1 (test below); < 0: counter-rotating
     "x": (0.0, 10.0, "m"), "x_c1": (0.0, 10.0, "m"), "x_c2": (0.0, 10.0, "m"),
     "x_start": (0.0, 10.0, "m"), "x_end": (0.0, 10.0, "m"),
     "mass": (1e-3, 1e4, "kg"),
@@ -35,6 +35,8 @@ RANGES = {
     "lp_nodes": (2, 200, "1"), "hp_nodes": (2, 200, "1"), "reduction_modes": (0, 1000, "1"),
 }
 INTEGERS = {"lp_nodes", "hp_nodes", "reduction_modes"}
+# Parameters that may be left out: a connector end's x is then the disc centre.
+OPTIONAL = {"x": ("end1", "end2")}
 OPEN = {"nu": (-1.0, 0.5)}                # Poisson's ratio: thermodynamic bounds, open
 
 
@@ -144,7 +146,13 @@ def test_each_parameter_refuses_wrong_types_units_and_keys(path):
 
     def missing(node, k):
         del node[k]
-    assert rejected(changed(path, missing)).startswith(f"{where}: missing key")
+    if key in OPTIONAL and path[-2] in OPTIONAL[key]:
+        cfg = rotor_config_from_dict(changed(path, missing))     # the disc centre
+        c = cfg.connectors[path[1]]
+        disc, x = (c.disc1, c.x1) if path[-2] == "end1" else (c.disc2, c.x2)
+        assert x == cfg.discs[disc].x
+    else:
+        assert rejected(changed(path, missing)).startswith(f"{where}: missing key")
 
 
 def test_values_at_the_ends_of_their_ranges_are_accepted():
@@ -153,6 +161,7 @@ def test_values_at_the_ends_of_their_ranges_are_accepted():
                         (("supports", "B5", "cz", "value"), 0.0),
                         (("supports", "B5", "cz", "value"), 1e6),
                         (("speed_ratio", "value"), 0.1), (("speed_ratio", "value"), 10.0),
+                        (("speed_ratio", "value"), -0.1), (("speed_ratio", "value"), -10.0),
                         (("unbalance", 0, "amount", "value"), 0.0),
                         (("unbalance", 0, "phase", "value"), -360.0),
                         (("probes", 1, "offset", "value"), 2.0)]:
@@ -168,8 +177,15 @@ def test_unknown_sections_and_keys_are_named():
     assert rejected(changed(("fe", "fit", "stiffness_ratio_mean"),
                             lambda n, k: n.__setitem__(k, {"value": 1.0, "unit": "1"}))
                     ).startswith("fe.fit.stiffness_ratio_mean: unknown key")
+    # Any disc name is the user's; a new disc must be complete.
     assert rejected(changed(("discs", "D5"), lambda n, k: n.__setitem__(k, {}))).startswith(
-        "discs.D5: unknown key")
+        "discs.D5.rotor: missing key (required: rotor, x, mass")
+
+
+def test_speed_ratio_closer_to_zero_than_a_tenth_is_refused_in_both_senses():
+    for value in (0.0, 0.099, -0.099, 1e-300):
+        text = rejected(changed(("speed_ratio", "value"), lambda n, k, x=value: n.__setitem__(k, x)))
+        assert text.startswith(f"speed_ratio.value = {value!r}: must be -10..-0.1 or 0.1..10 (1)")
 
 
 # ----------------------------------------------------------- physical relations
