@@ -6,11 +6,19 @@ shapes: the assignment maximising the total MAC between consecutive speeds
 (Hungarian algorithm), so crossing and veering branches do not swap.
 
 A critical speed is where a tracked branch's damped natural frequency meets an
-excitation line n × (LP or HP speed): for the default model, Table 1's
+excitation line n × |LP or HP speed|: for the default model, Table 1's
 3528 and 4524 r/min are the first two *forward* crossings of the 1×LP line with
 HP at the configured ratio. Each crossing is refined by root finding on the
 branch (the eigen-solution nearest in shape to the tracked one), not by
 interpolating the grid, and kept only if the refined mode lies on its line.
+
+Whirl and excitation direction (docs/conventions.md): a mode's whirl is forward
+when its orbits turn from +y to +z, the LP spin direction (the LP frame). An
+unbalance force turns with its shaft: on the LP rotor forward, on an HP spool
+forward when HP co-rotates and *backward* when it counter-rotates (HP speed < 0).
+Each critical speed says both (`whirl`, `excitation_whirl`); an unbalance of that
+spool drives the mode resonantly when they agree (`unbalance_resonance`; with
+isotropic supports the other crossings respond only through damping asymmetry).
 
 Only modes that can resonate (damping ratio < 1/√2) are tracked; when fewer than
 asked exist somewhere in the sweep, fewer branches are tracked and `note` says
@@ -53,6 +61,12 @@ class CriticalSpeed:
     branch: int              # tracked branch index (0-based, by frequency at the first speed)
     frequency_hz: float
     damping_ratio: float
+    excitation_whirl: str = "forward"   # direction the excitation turns in the LP frame
+
+    @property
+    def unbalance_resonance(self) -> bool:
+        """The mode whirls the way the excitation turns: an unbalance drives it."""
+        return self.whirl == self.excitation_whirl
 
     @property
     def rpm(self) -> float:
@@ -63,7 +77,8 @@ class CriticalSpeed:
         return {"rpm": self.lp_rpm, "hp_rpm": self.hp_rpm, "excitation": self.excitation,
                 "order": self.order, "whirl": self.whirl, "mode": self.mode,
                 "branch": self.branch + 1, "frequency_hz": self.frequency_hz,
-                "damping_ratio": self.damping_ratio}
+                "damping_ratio": self.damping_ratio, "excitation_whirl": self.excitation_whirl,
+                "unbalance_resonance": self.unbalance_resonance}
 
 
 @dataclass
@@ -102,18 +117,24 @@ class CampbellResult:
                               "whirl": self.whirl()[:, j].tolist()}
                              for j in range(self.frequencies_hz.shape[1])],
                 "excitations": [f"{n}x{s}" for s, n in self.excitations],
+                "whirl_frame": "LP: forward = orbit turning +y to +z, the LP spin direction",
                 "critical_speeds": [c.to_dict() for c in self.critical_speeds],
                 "note": self.note or (self.no_critical_note() if not self.critical_speeds
                                       else "")}
 
     def table(self) -> str:
+        counter = bool(np.any(self.hp_speeds < 0))
         lines = [f"Critical speeds of the {self.system.name} model "
-                 f"(LP {self.lp_rpm[0]:.0f}-{self.lp_rpm[-1]:.0f} r/min, HP/LP law as configured)",
-                 f"{'LP r/min':>9} {'HP r/min':>9} {'excit.':>7} {'whirl':>9} {'f [Hz]':>8} "
+                 f"(LP {self.lp_rpm[0]:.0f}-{self.lp_rpm[-1]:.0f} r/min, HP/LP law as configured"
+                 f"{', HP counter-rotating' if counter else ''}; whirl in the LP frame, * = "
+                 f"the excitation turns the same way: unbalance resonance)",
+                 f"{'LP r/min':>9} {'HP r/min':>9} {'excit.':>7} {'whirl':>10} {'f [Hz]':>8} "
                  f"{'zeta':>7}  mode"]
         for c in self.critical_speeds:
+            mark = "*" if c.unbalance_resonance else " "
             lines.append(f"{c.lp_rpm:>9.1f} {c.hp_rpm:>9.1f} {f'{c.order}x{c.excitation}':>7} "
-                         f"{c.whirl:>9} {c.frequency_hz:>8.2f} {c.damping_ratio:>7.4f}  {c.mode}")
+                         f"{c.whirl:>9}{mark} {c.frequency_hz:>8.2f} {c.damping_ratio:>7.4f}  "
+                         f"{c.mode}")
         if not self.critical_speeds:
             lines.append(self.no_critical_note())
         if self.note:
@@ -123,8 +144,8 @@ class CampbellResult:
     def no_critical_note(self) -> str:
         """Why the list is empty: where the branches are, against the excitation lines."""
         lowest = float(np.min(self.frequencies_hz[0]))
-        fastest = max(n * (self.lp_speeds if s == "LP" else self.hp_speeds)[-1] / (2 * math.pi)
-                      for s, n in self.excitations)
+        fastest = max(n * np.abs(self.lp_speeds if s == "LP" else self.hp_speeds)[-1]
+                      / (2 * math.pi) for s, n in self.excitations)
         return (f"no critical speed in range: no branch meets "
                 f"{', '.join(f'{n}x{s}' for s, n in self.excitations)} up to LP "
                 f"{self.lp_rpm[-1]:.0f} r/min (the fastest line reaches {fastest:.1f} Hz; the "
@@ -139,8 +160,7 @@ def hp_law_from(system: RotorSystem, ratio: float | None = None,
                 law: Callable[[np.ndarray], np.ndarray] | None = None):
     if law is not None:
         return law
-    r = system.speed_ratio if ratio is None else ratio
-    return lambda omega_lp: r * np.asarray(omega_lp, dtype=float)
+    return lambda omega_lp: system.hp_speed(np.asarray(omega_lp, dtype=float), ratio)
 
 
 def campbell(system: RotorSystem, lp_speeds: np.ndarray, *, ratio: float | None = None,
@@ -200,13 +220,13 @@ def campbell(system: RotorSystem, lp_speeds: np.ndarray, *, ratio: float | None 
     characters = [mode_character(shapes[0][:, j], system.discs) for j in range(n_modes)]
     crits = []
     for source, order in excitations:
-        speeds = lp if source == "LP" else hp
+        speeds = np.abs(lp if source == "LP" else hp)    # a line's frequency is n |Ω|
         for j in range(n_modes):
             g = freqs[:, j] - order * speeds / (2 * math.pi)
             for k in np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)[0]:
                 c = _refine(system, law, source, order, j, lp, 2 * math.pi * g, k,
                             shapes[k][:, j], damped)
-                line_hz = order * (c.lp_rpm if source == "LP" else c.hp_rpm) / 60
+                line_hz = order * abs(c.lp_rpm if source == "LP" else c.hp_rpm) / 60
                 if abs(c.frequency_hz - line_hz) <= CROSSING_RTOL * line_hz:
                     crits.append(c)
     crits.sort(key=lambda c: (c.excitation, c.lp_rpm))
@@ -239,7 +259,7 @@ def _refine(system, law, source, order, branch, lp, g_grid, k, ref_shape,
     def g(omega_lp):
         lam, vec = _branch_eigen(system, law, omega_lp, ref_shape, damped)
         excite = omega_lp if source == "LP" else float(law(omega_lp))
-        return lam.imag - order * excite, lam, vec
+        return lam.imag - order * abs(excite), lam, vec
 
     lo, hi = lp[k], lp[k + 1]
     idx = np.arange(max(k - 1, 0), min(k + 3, len(lp)))
@@ -262,7 +282,10 @@ def _refine(system, law, source, order, branch, lp, g_grid, k, ref_shape,
             pass   # a veering pair confused the shape matching: keep the Newton estimate
     _, lam, vec = g(omega)
     mode = make_mode(system, branch, lam, vec)
+    hp = float(law(omega))
+    spin = omega if source == "LP" else hp
     return CriticalSpeed(lp_rpm=omega / RAD_S_PER_RPM,
-                         hp_rpm=float(law(omega)) / RAD_S_PER_RPM, excitation=source,
+                         hp_rpm=hp / RAD_S_PER_RPM, excitation=source,
                          order=order, whirl=mode.whirl, mode=mode.character, branch=branch,
-                         frequency_hz=mode.frequency_hz, damping_ratio=mode.damping_ratio)
+                         frequency_hz=mode.frequency_hz, damping_ratio=mode.damping_ratio,
+                         excitation_whirl="forward" if spin >= 0 else "backward")

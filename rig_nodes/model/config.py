@@ -181,7 +181,7 @@ class RotorConfig:
     raw: dict = field(default_factory=dict, repr=False, compare=False)
     extra: dict = field(default_factory=dict, repr=False, compare=False)
 
-    def with_changes(self, **changes) -> "RotorConfig":
+    def with_changes(self, **changes) -> RotorConfig:
         return replace(self, **changes)
 
     @property

@@ -17,8 +17,14 @@ axial positions in the description, so lengths and offsets cannot disagree.
 from __future__ import annotations
 
 from rig_nodes.model.config import RotorConfig, load_rotor_config
-from rig_nodes.model.elements import (Attachment, BeamConnector, FlexibleShaftStation,
-                                      GroundSupport, InterShaftBearing, RigidDisc)
+from rig_nodes.model.elements import (
+    Attachment,
+    BeamConnector,
+    FlexibleShaftStation,
+    GroundSupport,
+    InterShaftBearing,
+    RigidDisc,
+)
 from rig_nodes.model.system import DiscInfo, RotorSystem, build_system
 
 DOF_NAMES = ("y", "z", "theta_y", "theta_z")

@@ -32,12 +32,13 @@ def plot_campbell(result, path, max_frequency_hz=None) -> Path:
             ax.plot(rpm, np.where(whirl[:, j] == kind, f, np.nan), lw=1.4, **style)
     for source, n in result.excitations:
         speed = result.lp_speeds if source == "LP" else result.hp_speeds
-        ax.plot(rpm, n * speed / (2 * np.pi), color="k" if source == "LP" else "tab:red",
-                lw=1, ls=":" if n > 1 else "-.", label=f"{n}x{source}")
+        sense = " (backward)" if np.any(speed < 0) else ""
+        ax.plot(rpm, n * np.abs(speed) / (2 * np.pi), color="k" if source == "LP" else "tab:red",
+                lw=1, ls=":" if n > 1 else "-.", label=f"{n}x{source}{sense}")
     for c in result.critical_speeds:
         ax.plot(c.lp_rpm, c.frequency_hz, "o", ms=6, mfc="none",
                 color="tab:blue" if c.whirl == "forward" else "tab:orange")
-        if c.whirl == "forward" and c.excitation == "LP":
+        if c.unbalance_resonance and c.order == 1:
             ax.annotate(f"{c.lp_rpm:.0f} r/min", (c.lp_rpm, c.frequency_hz),
                         textcoords="offset points", xytext=(6, -12), fontsize=8)
     ax.plot([], [], **WHIRL_STYLE["forward"], label="forward whirl")
