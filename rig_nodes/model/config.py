@@ -77,6 +77,9 @@ MAX_TABLE_RPM = 100_000.0        # = plausibility.MAX_RPM (the model commands' s
 # A lowest K/M eigenvalue below this share of the highest is a free motion (round-off
 # of an exact zero is ~1e-16); plausibility.py refuses modes below 1 Hz anyway.
 MECHANISM_RTOL = 1e-12
+# How far (m) beyond the span of a body's other planes an inter-shaft bearing may sit on
+# it: a rigid body's overhang, not a typing error of a metre.
+MAX_BEARING_OVERHANG = 0.5
 
 # (key, unit, (low, high)) for the parameters of each section.
 DISC_PARAMS = (("x", "m", POSITION), ("mass", "kg", MASS),
@@ -342,19 +345,20 @@ def _speed_law(data: dict) -> tuple[float, HpSpeedLaw | None]:
         cols[key] = [v.number(f"{where}.{key}[{i}]", _short(x), low=low, high=MAX_TABLE_RPM,
                               unit="r/min") for i, x in enumerate(col)]
     lp, hp = cols["lp_rpm"], cols["hp_rpm"]
+    raw_lp, raw_hp = raw["lp_rpm"], raw["hp_rpm"]          # quoted as written
     if len(lp) != len(hp):
         raise v.fail(f"{where}.hp_rpm", f"{len(hp)} values",
                      f"must have as many values as lp_rpm ({len(lp)})")
     for i in range(1, len(lp)):
         if not lp[i] > lp[i - 1]:
-            raise v.fail(f"{where}.lp_rpm[{i}]", lp[i],
+            raise v.fail(f"{where}.lp_rpm[{i}]", raw_lp[i],
                          f"must be greater than lp_rpm[{i - 1}] ({lp[i - 1]:g}): LP ascending")
     if min(hp) < 0 < max(hp):
-        raise v.fail(f"{where}.hp_rpm", _short(hp),
+        raise v.fail(f"{where}.hp_rpm", _short(raw_hp),
                      "must not change sign: the HP spool turns one way (all >= 0 co-rotating, "
                      "all <= 0 counter-rotating)")
     if lp[-1] <= 0 or hp[-1] == 0:
-        raise v.fail(f"{where}.hp_rpm[{len(hp) - 1}]", hp[-1],
+        raise v.fail(f"{where}.hp_rpm[{len(hp) - 1}]", raw_hp[-1],
                      "the table's top point must have LP > 0 and HP != 0")
     law = HpSpeedLaw(hp[-1] / lp[-1], tuple(lp), tuple(hp))
     return law.ratio, law
@@ -413,6 +417,9 @@ def _flexible_shaft(where: str, name: str, raw: Any, discs: dict[str, DiscParams
     start = v.choice(f"{where}.start_support", raw["start_support"], supports)
     end = v.choice(f"{where}.end_support", raw["end_support"], supports)
     ei = _params(where, {"EI": raw["EI"]}, FLEXIBLE_SHAFT_PARAMS)["EI"]
+    if start == end:
+        raise v.fail(f"{where}.end_support", end,
+                     "must differ from start_support: a shaft is pinned at two planes")
     x0, x, x1 = supports[start].x, discs[disc].x, supports[end].x
     if not x0 < x < x1:
         raise v.fail(f"discs.{disc}.x.value", x,
@@ -439,11 +446,25 @@ def _unique_names(sections: dict[str, dict]) -> None:
 
 
 def check_geometry(cfg: RotorConfig) -> None:
-    """Checks that need several sections (the rest is checked where each part is read)."""
-    for s in cfg.flexible_shafts.values():
-        if s.start_support == s.end_support:
-            raise v.fail(f"flexible_shafts.{s.name}.end_support", s.end_support,
-                         "must differ from start_support: a shaft is pinned at two planes")
+    """Planes in order across parts: an inter-shaft bearing lies where both of its
+    bodies are (within the axial span of the planes each body already carries), as a
+    bearing between two spools must. Each part's own geometry (ends on existing bodies
+    of the right rotor, ends in axial order, a flexible shaft's disc between its pins)
+    is checked where the part is read."""
+    from rig_nodes.model.lumped import body_points
+    span: dict[str, list[float]] = {}
+    for body, x in body_points(cfg):
+        span.setdefault(body, []).append(x)
+    for b in cfg.inter_shaft_bearings.values():
+        for body in (b.lp_disc, b.hp_disc):
+            others = [x for x in span[body] if x != b.x]
+            lo, hi = min(others), max(others)
+            if not lo - MAX_BEARING_OVERHANG <= b.x <= hi + MAX_BEARING_OVERHANG:
+                raise v.fail(f"inter_shaft_bearing.{b.name}.x.value", b.x,
+                             f"is {min(abs(b.x - lo), abs(b.x - hi)):.3g} m outside the "
+                             f"{body} body (its other planes span {lo:g}..{hi:g} m); a "
+                             f"bearing sits on the body it carries, at most "
+                             f"{MAX_BEARING_OVERHANG:g} m beyond its span")
 
 
 def check_not_a_mechanism(cfg: RotorConfig) -> None:
