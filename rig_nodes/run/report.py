@@ -87,9 +87,13 @@ def compare(measured: list[dict], predictions: CampbellResult,
         order = m["order"]
         shaft = order.split("x", 1)[1]                    # "LP" or "HP"
         harmonic = int(order.split("x", 1)[0])
-        crossings = predictions.critical(shaft, "forward", harmonic)
+        # The crossings an unbalance of that shaft drives: forward ones, backward ones
+        # for a counter-rotating HP spool (docs/conventions.md); speeds compared unsigned.
+        crossings = [c for c in predictions.critical_speeds if c.excitation == shaft
+                     and c.order == harmonic and c.unbalance_resonance]
         key = "lp_rpm" if shaft == "LP" else "hp_rpm"
-        best = min(crossings, key=lambda c: abs(getattr(c, key) - m["rpm"]), default=None)
+        best = min(crossings, key=lambda c: abs(abs(getattr(c, key)) - abs(m["rpm"])),
+                   default=None)
         extra = {k: m[k] for k in ("peak_amplitude_pkpk", "unit", "phase_change_deg",
                                    "separation_margin_pct", "required_margin_pct", "flags")
                  if k in m}
@@ -117,7 +121,7 @@ def summary_markdown(run: dict, comparisons: list[CriticalComparison],
         lines[2:2] = [f"**Partial run: {run['partial']}.** What follows is what was "
                       "recorded until then.", ""]
     lines += [
-             "## Critical speeds: measured (analyzer, Bode peak) vs model (Campbell, forward whirl)",
+             "## Critical speeds: measured (analyzer, Bode peak) vs model (Campbell, the whirl the unbalance drives)",
              "", "| order | probe | measured r/min | model critical r/min | error % | model "
              "peak at probe r/min | error % | AF | mode (model) |",
              "|---|---|---|---|---|---|---|---|---|"]
@@ -132,13 +136,15 @@ def summary_markdown(run: dict, comparisons: list[CriticalComparison],
         lines.append(f"| {c.order} | {c.probe} | {c.measured_rpm:.1f} | {pred} | {err} | "
                      f"{peak} | {perr} | {af} | {c.mode} |")
     fwd = predictions.critical("LP", "forward")[:2]
-    lines += ["", "## Table 1 of the paper (1×LP, forward whirl, HP at the speed ratio)", "",
-              "| critical | paper r/min | model r/min |", "|---|---|---|"]
-    for i, paper in enumerate(TABLE_1_RPM):
-        model = f"{fwd[i].lp_rpm:.1f}" if i < len(fwd) else "—"
-        lines.append(f"| {i + 1} | {paper:.0f} | {model} |")
+    if set(predictions.system.discs) == {"D1", "D2", "D3", "D4"}:   # the paper's rotor
+        lines += ["", "## Table 1 of the paper (1×LP, forward whirl, HP at the speed ratio)",
+                  "", "| critical | paper r/min | model r/min |", "|---|---|---|"]
+        for i, paper in enumerate(TABLE_1_RPM):
+            model = f"{fwd[i].lp_rpm:.1f}" if i < len(fwd) else "—"
+            lines.append(f"| {i + 1} | {paper:.0f} | {model} |")
     lines += ["", "Speeds are the order's own shaft speed. The model critical is the "
-              "forward-whirl crossing of the order's line in the Campbell diagram; the model "
+              "crossing of the order's line in the Campbell diagram by a mode of the whirl "
+              "its unbalance drives (forward; backward for a counter-rotating HP); the model "
               "peak is where the model's steady-state unbalance response at that probe peaks "
               "(with damping and neighbouring modes it differs from the crossing by probe). A "
               "run-up crosses a resonance at a finite rate, so its measured peak lies a little "
