@@ -228,7 +228,9 @@ class SimulatorNode(Node):
         out = []
         for name in ("lp", "hp"):
             value = values.get(name, current[name])
-            out.append(v.number(f"speed_setpoint.{name}", value, low=0.0, high=self.max_speed,
+            # HP may turn backward (a counter-rotating spool); LP defines +x.
+            low = -self.max_speed if name == "hp" else 0.0
+            out.append(v.number(f"speed_setpoint.{name}", value, low=low, high=self.max_speed,
                                 unit="rad/s"))
         return out[0], out[1]
 

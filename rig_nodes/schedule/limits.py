@@ -109,9 +109,22 @@ def check_schedule(schedule: Schedule, limits: SpeedLimits, what: str | None = N
         _check_track(what, shaft, track, limits.rotor(shaft), final_hold)
 
 
+def _magnitudes(what: str, shaft: str, track: Track) -> Track:
+    """A counter-rotating HP track (every speed <= 0) as its speed magnitudes: the
+    limits bound how fast the spool turns, in either sense (docs/conventions.md)."""
+    if shaft != "hp" or min(track.rpm) >= 0.0:
+        return track
+    if max(track.rpm) > 0.0:
+        raise ConfigError(f"{what}hp speed changes sign ({min(track.rpm):g} .. "
+                          f"{max(track.rpm):g} r/min): the HP spool turns one way, all >= 0 "
+                          f"(co-rotating) or all <= 0 (counter-rotating)")
+    return Track(track.times, [-n for n in track.rpm], track.piece_segment, track.segments)
+
+
 def _check_track(what: str, shaft: str, track: Track, lim: RotorLimits,
                  final_hold: bool) -> None:
     field = f"speed limit {shaft}"
+    track = _magnitudes(what, shaft, track)
     for t0, t1, n0, n1, seg in track.pieces():
         at = f"{what}{seg}, t = {t0:g}..{t1:g} s"
         top = max(n0, n1)

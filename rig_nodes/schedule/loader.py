@@ -8,8 +8,8 @@ Schema (speeds r/min, rates r/min/s, times s)::
       start: 300                # optional if the first segment fixes the speed
       segments: [SEGMENT, ...]  # a sequence, run in order
     hp:                         # exactly one of:
-      ratio: 1.5                #   HP = ratio x LP
-      table: [[lp, hp], ...]    #   HP(LP), linear between points, LP increasing
+      ratio: 1.5                #   HP = ratio x LP (negative: counter-rotating HP)
+      table: [[lp, hp], ...]    #   HP(LP), linear between points, LP increasing, HP one sign
       start: 450                #   or an independent track (start optional
       segments: [SEGMENT, ...]  #   as for lp)
 
@@ -44,6 +44,10 @@ from rig_nodes.schedule.track import SPEED_TOLERANCE_RPM, Track, TrackBuilder
 
 SEGMENT_KINDS = ("hold", "ramp", "steps", "table", "sequence")
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+
+
+# |HP/LP| of a ratio lock: the rotor config's bound (rig_nodes.model.config.SPEED_RATIO).
+MAX_HP_RATIO = 10.0
 
 
 def _speed(where: str, value) -> float:
@@ -190,7 +194,12 @@ def _parse_hp(spec, lp: Track):
                           "(HP = ratio x LP), table ([[lp r/min, hp r/min], ...]) or segments "
                           "(independent HP, with optional start)")
     if "ratio" in spec:
-        return RatioLock(positive("hp.ratio", spec["ratio"], "HP/LP speed ratio"))
+        ratio = number("hp.ratio", spec["ratio"], low=-MAX_HP_RATIO, high=MAX_HP_RATIO,
+                       unit="HP/LP speed ratio; negative: counter-rotating HP")
+        if ratio == 0.0:
+            raise fail("hp.ratio", spec["ratio"], "must not be 0 (HP = ratio x LP; negative: "
+                                                  "counter-rotating HP)")
+        return RatioLock(ratio)
     if "table" in spec:
         rows = items("hp.table", spec["table"], "[lp r/min, hp r/min]", minimum=2)
         lp_rpm, hp_rpm = [], []
@@ -201,7 +210,11 @@ def _parse_hp(spec, lp: Track):
             low = lp_rpm[-1] if lp_rpm else 0.0
             lp_rpm.append(number(f"{at}[0]", row[0], low=low, low_open=bool(lp_rpm),
                                  unit="r/min; LP strictly increasing"))
-            hp_rpm.append(_speed(f"{at}[1]", row[1]))
+            # HP may be negative (counter-rotating spool), one sign for the whole table
+            hp_rpm.append(number(f"{at}[1]", row[1], unit="r/min"))
+        if min(hp_rpm) < 0.0 < max(hp_rpm):
+            raise fail("hp.table", spec["table"], "HP must not change sign: all >= 0 "
+                                                 "(co-rotating) or all <= 0 (counter-rotating)")
         return TableLock(lp_rpm, hp_rpm)
     return IndependentHp(_parse_track("hp", spec))
 

@@ -69,6 +69,9 @@ class Simulator:
         self.setpoint = self.omega.copy()
         self.revolutions = np.zeros(2, dtype=np.int64)    # keyphasor events so far
         self.next_turn = np.full(2, 2 * math.pi)          # angle of each shaft's next event
+        # ... and of its next event turning backward (a counter-rotating HP spool): the
+        # kernel fires on rising angles, `_backward_events` on falling ones.
+        self.next_back_turn = np.full(2, -2 * math.pi)
         self.tau = np.array(c.time_constant, dtype=float)
         self.amax = np.array(c.max_accel, dtype=float)
         self.tol = np.full(2, c.rebase_speed_step)
@@ -98,10 +101,11 @@ class Simulator:
         return [ch.name for ch in self.system.bearing_channels]
 
     def set_setpoint(self, lp: float, hp: float) -> None:
-        """Speed setpoints, rad/s (validated upstream; non-finite values are refused here too)."""
-        if not (math.isfinite(lp) and math.isfinite(hp)) or lp < 0 or hp < 0:
-            raise ValueError(f"setpoint ({lp!r}, {hp!r}) rad/s: must be finite and >= 0")
-        self._check_speed(max(lp, hp))
+        """Speed setpoints, rad/s (validated upstream; non-finite values are refused here too).
+        LP >= 0; HP of either sign (negative: a counter-rotating HP spool)."""
+        if not (math.isfinite(lp) and math.isfinite(hp)) or lp < 0:
+            raise ValueError(f"setpoint ({lp!r}, {hp!r}) rad/s: must be finite, LP >= 0")
+        self._check_speed(max(lp, abs(hp)))
         self.setpoint[:] = (lp, hp)
 
     def _check_speed(self, omega: float) -> None:
@@ -129,10 +133,11 @@ class Simulator:
             sp[:] = self.setpoint
         else:
             sp = np.ascontiguousarray(setpoints, dtype=float)
-            if sp.shape != (n, 2) or not np.all(np.isfinite(sp)) or np.any(sp < 0):
-                raise ValueError("setpoints must be a finite, non-negative (n, 2) array in rad/s")
+            if sp.shape != (n, 2) or not np.all(np.isfinite(sp)) or np.any(sp[:, 0] < 0):
+                raise ValueError("setpoints must be a finite (n, 2) array in rad/s with a "
+                                 "non-negative LP column (HP < 0: counter-rotating)")
             if n:
-                self._check_speed(float(sp.max()))
+                self._check_speed(float(np.abs(sp).max()))
         if self.diverged:
             raise SimulationDiverged(self.diverged)
         out = np.empty((n, self.basis.c_out.shape[0]))
@@ -167,8 +172,12 @@ class Simulator:
             self.setpoint[:] = sp[-1]
         keyphasor = {}
         for r, name in enumerate(("lp", "hp")):
-            keyphasor[name] = (int(self.revolutions[r]), events[r, :n_events[r]].copy())
-            self.revolutions[r] += n_events[r]
+            times = events[r, :n_events[r]]
+            back = self._backward_events(r, shaft[:, 2 * r], first)
+            if len(back):
+                times = np.sort(np.concatenate([times, back]))
+            keyphasor[name] = (int(self.revolutions[r]), times.copy())
+            self.revolutions[r] += len(times)
         displacement_um = out[:, :self.n_probe] * 1e6
         self._check_bounded(displacement_um, t0)
         probes_um = self.probes.condition(displacement_um, shaft[:, 0], shaft[:, 2])
@@ -177,6 +186,23 @@ class Simulator:
                         rebases=rebases)
 
     # ------------------------------------------------------------ internals
+    def _backward_events(self, r: int, angles: np.ndarray, first: int) -> np.ndarray:
+        """Keyphasor times of shaft r where its angle falls through a multiple of 2π in
+        this block (a shaft turning backward: counter-rotating HP), interpolated
+        linearly between samples as the kernel does for rising angles."""
+        if not len(angles):
+            return np.empty(0)
+        a = np.append(angles, self.psi[r])            # sample angles and the angle after
+        if a.min() > self.next_back_turn[r]:
+            return np.empty(0)
+        out = []
+        for k in np.nonzero(np.diff(a) < 0)[0]:
+            while a[k + 1] <= self.next_back_turn[r] < a[k]:
+                turn = self.next_back_turn[r]
+                out.append((first + k + (a[k] - turn) / (a[k] - a[k + 1])) * self.dt)
+                self.next_back_turn[r] -= 2 * math.pi
+        return np.array(out)
+
     def _check_bounded(self, displacement_um: np.ndarray, t0: float) -> None:
         """Stop with the reason if a probe displacement in the block is beyond
         MAX_PROBE_DISPLACEMENT_M or not finite (NaN fails the comparison too). The

@@ -26,7 +26,7 @@ def test_bad_schedule_file_is_refused_locally(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text("lp: {start: 300, segments: [{kind: hold, duration: 5}]}\nhp: {ratio: 0}\n")
     assert main(["schedule", str(bad)]) == 2
-    assert "hp.ratio = 0: must be a finite number > 0" in capsys.readouterr().err
+    assert "hp.ratio = 0: must not be 0" in capsys.readouterr().err
 
 
 def test_check_prints_the_segments(capsys):

@@ -51,8 +51,10 @@ def test_bad_command_rejected_and_setpoint_kept(settled, data, fragments):
 
 
 BAD_SCHEDULES = [
-    (RUNUP.format(hp="{ratio: 0}"), ["hp.ratio = 0", "must be a finite number > 0"]),
-    (RUNUP.format(hp="{ratio: -1.5}"), ["hp.ratio = -1.5"]),
+    (RUNUP.format(hp="{ratio: 0}"), ["hp.ratio = 0", "must not be 0"]),
+    # A counter-rotating schedule is valid, but not from a rig whose HP turns forward.
+    (RUNUP.format(hp="{ratio: -1.5}"), ["hp speed changes sign", "the HP spool turns one way"]),
+    (RUNUP.format(hp="{ratio: -11}"), ["hp.ratio = -11", ">= -10 and <= 10"]),
     (RUNUP.format(hp="{ratio: 2.0}"),
      ["hp (= 2 x lp, lp.segments[0]: ramp 300 -> 6000 r/min at 100 r/min/s)",
       "hp speed 12000 r/min exceeds speed limit hp.max_speed_rpm = 9900 r/min"]),
@@ -138,7 +140,7 @@ def test_truncated_schedule_file_names_file_and_line(tmp_path):
 
 
 def test_schedule_errors_name_the_source():
-    with pytest.raises(ConfigError, match=r"^inline YAML: hp.ratio = 0: must be a finite"):
+    with pytest.raises(ConfigError, match=r"^inline YAML: hp.ratio = 0: must not be 0"):
         parse_schedule(RUNUP.format(hp="{ratio: 0}"))
 
 
