@@ -271,9 +271,13 @@ def critical_speeds_of_curve(curve: BodeCurve, rng: tuple[float, float] | None,
                              min_phase_change_deg: float) -> list[CriticalSpeed]:
     """Every half-power-prominent peak of the curve, with `reasons` it is not a critical
     speed (empty if it is one)."""
-    amp, rpm = curve.amplitude_0pk, curve.speed_rpm
+    amp = curve.amplitude_0pk
     if len(amp) < 3:
         return []
+    # A counter-rotating HP spool has negative speeds: peaks, half-power band, AF, sweep
+    # direction and margins are found on the speed magnitude, and reported signed.
+    sign = shaft_sense(curve.speed_rpm)
+    rpm = sign * curve.speed_rpm
     lag = curve.phase_lag_unwrapped_deg
     rate = np.gradient(rpm, curve.times)
     peaks, prominences = peaks_with_prominence(amp)
@@ -310,11 +314,12 @@ def critical_speeds_of_curve(curve: BodeCurve, rng: tuple[float, float] | None,
             required = required_separation_margin_pct(af, side)
             ok = bool(af < AF_CRITICALLY_DAMPED or margin >= required)
         out.append(CriticalSpeed(
-            rpm=float(n_peak), rpm_phase=rpm_phase, order=curve.order.name,
+            rpm=float(sign * n_peak), rpm_phase=None if rpm_phase is None else
+            float(sign * rpm_phase), order=curve.order.name,
             probe=curve.channel, unit=curve.unit, time_s=float(curve.times[p]),
             direction="run-up" if n2 > n1 else "coast-down",
             peak_amplitude_0pk=float(a_peak), peak_amplitude_pkpk=float(2.0 * a_peak),
-            half_power_rpm=(float(min(n1, n2)), float(max(n1, n2))),
+            half_power_rpm=tuple(sorted((float(sign * n1), float(sign * n2)))),
             amplification_factor=float(af), phase_change_deg=float(dphi),
             is_resonance=not reasons,
             separation_margin_pct=margin, required_margin_pct=required, margin_ok=ok,
@@ -340,14 +345,21 @@ def _sweep_problems(rpm, rate, lo_i: int, hi_i: int, n1: float, n2: float) -> li
     return []
 
 
+def shaft_sense(speed_rpm: np.ndarray) -> float:
+    """−1 for a shaft turning backward over the record (counter-rotating HP), else +1."""
+    return -1.0 if len(speed_rpm) and float(np.median(speed_rpm)) < 0.0 else 1.0
+
+
 def _unbounded_peak(curve: BodeCurve, p: int, i1, i2, reasons) -> CriticalSpeed:
     """A peak whose half-power level is not reached on one side: no AF, no phase turn."""
     rpm = curve.speed_rpm
+    sign = shaft_sense(rpm)
     ends = [_at(rpm, i) if i is not None else math.nan for i in (i1, i2)]
     return CriticalSpeed(
         rpm=float(rpm[p]), rpm_phase=None, order=curve.order.name, probe=curve.channel,
         unit=curve.unit, time_s=float(curve.times[p]),
-        direction="run-up" if p + 1 < len(rpm) and rpm[p + 1] >= rpm[p] else "coast-down",
+        direction="run-up" if p + 1 < len(rpm) and sign * rpm[p + 1] >= sign * rpm[p]
+        else "coast-down",
         peak_amplitude_0pk=float(curve.amplitude_0pk[p]),
         peak_amplitude_pkpk=float(2.0 * curve.amplitude_0pk[p]),
         half_power_rpm=(ends[0], ends[1]), amplification_factor=math.nan,

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from rig_nodes.schedule.fields import fail, number
+from rig_nodes.schedule.fields import fail, hp_ratio_value, number
 from rig_nodes.schedule.gate import MAX_RATE_HZ, MIN_RATE_HZ
 
 #: Longest path parameter, characters (PATH_MAX).
@@ -26,7 +26,8 @@ PARAMETERS = {
     "default_rate_rpm_s": (100.0, "LP rate of commands without a rate and of the approach to "
                                   "a schedule, r/min/s; lp min_band_rate_rpm_s.."
                                   "max_acceleration_rpm_s"),
-    "hp_ratio": (1.5, "HP/LP ratio of a command that gives only LP; > 0 and <= 10"),
+    "hp_ratio": (1.5, ("HP/LP ratio of a command that gives only LP; -10..10, not 0 "
+                       "(negative: counter-rotating HP)")),
     "max_command_rate_hz": (50.0, "direct commands evaluated per second, Hz of wall time; "
                                   "a newer command replaces a waiting one (dropped); 1..1000"),
     "diagnostics_period_s": (1.0, "period of the /diagnostics report, s of wall time; 0.1..60"),
@@ -70,11 +71,11 @@ def parse_params(raw: dict) -> SpeedNodeParams:
         # the limits bound it further once they are loaded (SpeedController)
         default_rate_rpm_s=number("default_rate_rpm_s", raw["default_rate_rpm_s"], low=0.0,
                                   low_open=True, unit="r/min/s"),
-        hp_ratio=number("hp_ratio", raw["hp_ratio"], low=0.0, low_open=True, high=10.0,
-                        unit="HP/LP speed ratio"),
+        hp_ratio=hp_ratio_value(raw["hp_ratio"]),
         max_command_rate_hz=_rate("max_command_rate_hz", raw["max_command_rate_hz"],
                                   MIN_RATE_HZ, MAX_RATE_HZ),
         diagnostics_period_s=number("diagnostics_period_s", raw["diagnostics_period_s"],
                                     low=0.1, high=60.0, unit="s"),
         limits_file=_path("limits_file", raw["limits_file"]),
         schedules_dir=_path("schedules_dir", raw["schedules_dir"], directory=True))
+

@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from rig_nodes.errors import RigError
-from rig_nodes.validation import non_negative, positive
+from rig_nodes.validation import non_negative, number, positive
 
 _FIELDS = ("lp", "hp", "rate")
 #: Values of a command array; longer arrays are refused.
@@ -54,7 +54,8 @@ def parse_command(data: Sequence[float]) -> SpeedCommand:
                        "[lp, hp, rate r/min/s]")
     values = list(data)
     lp = non_negative("data[0] (lp)", values[0], "r/min")
-    hp = non_negative("data[1] (hp)", values[1], "r/min") if len(values) > 1 else None
+    # HP may be negative: a counter-rotating spool (the limits bound its magnitude)
+    hp = number("data[1] (hp)", values[1], unit="r/min") if len(values) > 1 else None
     rate = positive("data[2] (rate)", values[2], "r/min/s") if len(values) > 2 else None
     return SpeedCommand(lp, hp, rate)
 

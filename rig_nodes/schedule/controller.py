@@ -18,6 +18,7 @@ from rig_nodes.errors import RigError
 from rig_nodes.paths import SCHEDULES_DIR
 from rig_nodes.schedule.bounds import MAX_NAME_CHARS, bounded, clip, excerpt
 from rig_nodes.schedule.command import command_tag, parse_command
+from rig_nodes.schedule.fields import hp_ratio_value
 from rig_nodes.schedule.limits import SpeedLimits, check_schedule
 from rig_nodes.schedule.loader import load_schedule_file, parse_schedule, resolve_schedule_path
 from rig_nodes.schedule.runner import (DONE, IDLE, PAUSED, REJECTED, RUNNING,
@@ -25,7 +26,7 @@ from rig_nodes.schedule.runner import (DONE, IDLE, PAUSED, REJECTED, RUNNING,
 from rig_nodes.schedule.schedule import Schedule, linear_move
 from rig_nodes.schedule.track import SPEED_TOLERANCE_RPM
 from rig_nodes.schedule.units import rad_s_to_rpm, rpm_to_rad_s
-from rig_nodes.validation import fail, number, positive
+from rig_nodes.validation import fail, number
 
 #: ScheduleState.schedule while a direct command is being followed.
 COMMAND = "command"
@@ -72,7 +73,7 @@ class SpeedController:
             "default_rate_rpm_s", default_rate_rpm_s, low=max(lp.min_band_rate_rpm_s, 0.0),
             low_open=lp.min_band_rate_rpm_s == 0.0, high=lp.max_acceleration_rpm_s,
             unit="r/min/s; between lp min_band_rate_rpm_s and max_acceleration_rpm_s")
-        self.hp_ratio = positive("hp_ratio", hp_ratio, "HP/LP speed ratio")
+        self.hp_ratio = hp_ratio_value(hp_ratio)
         self.schedules_dir = Path(schedules_dir)
         self._rpm = (float(initial_rpm[0]), float(initial_rpm[1]))
         self._run: ScheduleRunner | None = None

@@ -53,3 +53,13 @@ def items(where: str, value, what: str, minimum: int = 1) -> list:
     if len(value) > MAX_LIST_ITEMS:
         raise ConfigError(f"{where}: {len(value)} entries; at most {MAX_LIST_ITEMS}")
     return value
+
+
+def hp_ratio_value(raw) -> float:
+    """HP/LP of a command that gives LP only: -10..10 and not 0 (negative: a
+    counter-rotating HP spool, docs/conventions.md)."""
+    ratio = number("hp_ratio", raw, low=-10.0, high=10.0,
+                   unit="HP/LP speed ratio; negative: counter-rotating HP")
+    if ratio == 0.0:
+        raise fail("hp_ratio", raw, "must not be 0 (-10..10; negative: counter-rotating HP)")
+    return ratio

@@ -18,7 +18,7 @@ RUNUP = "lp: {{start: 300, segments: [{{kind: ramp, to: 6000, rate: 100}}]}}\nhp
 BAD_COMMANDS = [
     ([math.nan], ["speed command [nan]: rejected", "data[0] (lp) = nan",
                   "must be a finite number >= 0 (r/min)"]),
-    ([3000.0, math.inf], ["data[1] (hp) = inf", "must be a finite number >= 0 (r/min)"]),
+    ([3000.0, math.inf], ["data[1] (hp) = inf", "must be a finite number (r/min)"]),
     ([-100.0], ["data[0] (lp) = -100.0", ">= 0 (r/min)"]),
     ([7000.0, 9000.0], ["lp speed 7000 r/min exceeds speed limit lp.max_speed_rpm = 6600 r/min"]),
     ([3000.0, 10500.0], ["hp speed 10500 r/min exceeds speed limit hp.max_speed_rpm = 9900"]),

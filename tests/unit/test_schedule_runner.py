@@ -158,8 +158,10 @@ def test_rejection_keeps_the_last_valid_setpoint_and_is_reported_when_idle():
 def test_controller_parameters_are_validated():
     with pytest.raises(RigError, match=r"default_rate_rpm_s = 400.0: .*<= 300"):
         controller(default_rate_rpm_s=400.0)
-    with pytest.raises(RigError, match=r"hp_ratio = -1.0: must be a finite number > 0"):
-        controller(hp_ratio=-1.0)
+    with pytest.raises(RigError, match=r"hp_ratio = 0.0: must not be 0"):
+        controller(hp_ratio=0.0)
+    with pytest.raises(RigError, match=r"hp_ratio = -11.0: must be a finite number >= -10"):
+        controller(hp_ratio=-11.0)
 
 
 def test_same_input_same_output():
@@ -169,3 +171,19 @@ def test_same_input_same_output():
         c.run_named("dwell_steps", now=0.0)
         runs.append([c.update(0.37 * k) for k in range(400)])
     assert runs[0] == runs[1]
+
+
+def test_a_counter_rotating_hp_follows_a_negative_ratio_within_its_limits():
+    c = controller(hp_ratio=-1.5)
+    out = c.command([2000.0], now=0.0)
+    assert out.accepted, out.message
+    c.update(1000.0)
+    assert c.setpoint_rpm == pytest.approx((2000.0, -3000.0))
+    # the limits bound |HP|: -10 000 r/min is beyond hp.max_speed_rpm = 9900
+    out = c.command([6000.0, -10000.0, 100.0], now=1000.0)
+    assert not out.accepted and "hp speed 10000 r/min exceeds speed limit hp.max_speed_rpm" \
+        in out.message
+    # the spool does not reverse: a positive HP from a counter-rotating state is refused
+    out = c.command([2000.0, 3000.0, 100.0], now=1001.0)
+    assert not out.accepted and "hp speed changes sign" in out.message
+    assert c.setpoint_rpm == pytest.approx((2000.0, -3000.0))
