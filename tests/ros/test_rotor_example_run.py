@@ -72,3 +72,57 @@ def test_three_disc_example_runs_and_is_analysed(spawn, tmp_path, model_critical
                                              for a in "xy"]
     found = [c["rpm"] for c in summary["critical_speeds"] if c["order"] == "1xLP"]
     assert min(abs(r / model_critical - 1) for r in found) < 0.02, summary["critical_speeds"]
+
+
+COUNTER = CONFIG_DIR / "rotors" / "counter_rotating.yaml"
+COUNTER_SCHEDULE = """\
+description: counter-rotating sweep LP 1800 -> 2600 r/min at 100 r/min/s, HP = -1.5 x LP
+lp:
+  start: 1800
+  segments:
+    - {kind: hold, duration: 1}
+    - {kind: ramp, to: 2600, rate: 100}
+    - {kind: hold, duration: 1}
+hp:
+  ratio: -1.5
+"""
+
+
+def orbit_turn(x: complex, y: complex, omega: float) -> float:
+    """Signed area of the orbit (probe x along +y, probe y along +z) of Re(a e^{iΩt}),
+    Ω signed: > 0 turns +y -> +z (forward in the LP frame), < 0 backward."""
+    t = np.linspace(0, 2 * np.pi / abs(omega), 64, endpoint=False)
+    py, pz = np.real(x * np.exp(1j * omega * t)), np.real(y * np.exp(1j * omega * t))
+    return float(np.sum(py * np.roll(pz, -1) - pz * np.roll(py, -1)))
+
+
+def test_counter_rotating_run_meets_its_backward_1xhp_critical(spawn, tmp_path):
+    """HP at -1.5 x LP: the HP unbalance drives the backward mode at LP 2276 r/min
+    (HP -3415 r/min); the run finds it there and its recorded orbit turns backward."""
+    system = build_model("lumped", load_rotor_config(COUNTER))
+    model = [c for c in campbell(system, np.linspace(0, 3000, 80) * RAD_S_PER_RPM).critical(
+        "HP", "backward") if c.unbalance_resonance][0]
+    assert model.hp_rpm < 0
+    schedule = tmp_path / "sweep.yaml"
+    schedule.write_text(COUNTER_SCHEDULE)
+    run = spawn([RIG, "run", "--config", str(COUNTER), "--schedule", str(schedule),
+                 "--output", str(tmp_path / "report"), "--bag", str(tmp_path / "bag"),
+                 "--json"], name="rig-run")
+    assert run.wait_exit(SAFEGUARD_S) == 0, run.logs()
+    result = json_tail(run.stdout())
+    hp = [c for c in result["critical_speeds"] if c["order"] == "1xHP" and c["probe"] == "D4_x"]
+    assert len(hp) == 1, result["critical_speeds"]
+    c = hp[0]
+    assert c["predicted_rpm"] == pytest.approx(model.hp_rpm, rel=1e-6)    # signed, backward
+    assert c["measured_rpm"] < 0 and abs(c["measured_rpm"] / model.hp_rpm - 1) < 0.02
+    assert 5 < c["amplification_factor"] < 100
+    # The recorded 1xHP orbit at the HPT disc at the measured critical: backward.
+    rows = [line.split(",") for line in
+            (tmp_path / "report" / "analysis" / "bode.csv").read_text().splitlines()[1:]]
+    phasor = {}
+    for probe in ("D4_x", "D4_y"):
+        pts = [(float(r[3]), float(r[4]), float(r[7])) for r in rows
+               if r[1] == "1xHP" and r[2] == probe]
+        speed, amp, phase = min(pts, key=lambda p: abs(p[0] - c["measured_rpm"]))
+        phasor[probe] = amp * np.exp(1j * np.radians(phase))
+    assert orbit_turn(phasor["D4_x"], phasor["D4_y"], speed * RAD_S_PER_RPM) < 0
