@@ -100,8 +100,8 @@ def test_counter_rotating_run_meets_its_backward_1xhp_critical(spawn, tmp_path):
     """HP at -1.5 x LP: the HP unbalance drives the backward mode at LP 2276 r/min
     (HP -3415 r/min); the run finds it there and its recorded orbit turns backward."""
     system = build_model("lumped", load_rotor_config(COUNTER))
-    model = [c for c in campbell(system, np.linspace(0, 3000, 80) * RAD_S_PER_RPM).critical(
-        "HP", "backward") if c.unbalance_resonance][0]
+    model = next(c for c in campbell(system, np.linspace(0, 3000, 80) * RAD_S_PER_RPM)
+                 .critical("HP", "backward") if c.unbalance_resonance)
     assert model.hp_rpm < 0
     schedule = tmp_path / "sweep.yaml"
     schedule.write_text(COUNTER_SCHEDULE)

@@ -106,7 +106,7 @@ def test_inline_goals_get_the_verdict_of_rig_schedule_check(rig, tmp_path, capsy
 @pytest.mark.parametrize("args, line", [
     (["-p", "publish_rate_hz:=0"], "publish_rate_hz = 0: must be a finite number >= 1 and "
                                    "<= 1000 (Hz)"),
-    (["-p", "hp_ratio:=11.0"], "hp_ratio = 11.0: must be a finite number > 0 and <= 10"),
+    (["-p", "hp_ratio:=11.0"], "hp_ratio = 11.0: must be a finite number >= -10 and <= 10"),
     (["-p", "max_command_rate_hz:=5000"], "max_command_rate_hz = 5000: must be a finite "
                                           "number >= 1 and <= 1000 (Hz)"),
     (["-p", "diagnostics_period_s:=abc"], "diagnostics_period_s = 'abc': must be a finite "

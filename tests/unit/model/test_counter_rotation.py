@@ -27,6 +27,7 @@ from scipy.optimize import brentq
 from rig_nodes.model import RAD_S_PER_RPM, campbell, load_rotor_config
 from rig_nodes.model.config import rotor_config_from_dict
 from rig_nodes.model.lumped import build_lumped
+from rig_nodes.model.registry import build_model
 from rig_nodes.model.unbalance import Unbalance, unbalance_response
 from rig_nodes.paths import CONFIG_DIR
 from rig_nodes.validation import load_yaml
@@ -251,3 +252,20 @@ def test_an_hp_unbalance_on_a_counter_rotating_spool_whirls_backward(cli_result)
     assert peaks
     for p in peaks:
         assert min(abs(p / r - 1) for r in resonant) < 0.01, (p, resonant)
+
+
+def test_fe_model_of_the_counter_rotating_rotor_agrees_with_the_lumped_one():
+    """Both models from the same description: the 1xHP crossings an HP unbalance drives
+    (backward) and the forward 1xLP ones agree to the models' known few per cent."""
+    cfg = load_rotor_config(COUNTER)
+    lp = np.linspace(0.0, 6000.0, 100) * RAD_S_PER_RPM
+    out = {}
+    for model in ("lumped", "fe"):
+        r = campbell(build_model(model, cfg), lp, n_modes=6)
+        out[model] = ([c.lp_rpm for c in r.critical("HP", "backward") if c.unbalance_resonance],
+                      [c.lp_rpm for c in r.critical("LP", "forward")])
+        assert all(c.excitation_whirl == "backward" for c in r.critical_speeds
+                   if c.excitation == "HP")
+    for lumped, fe in zip(out["lumped"], out["fe"]):
+        assert len(lumped) >= 2 and len(fe) >= 2
+        assert np.allclose(fe[:2], lumped[:2], rtol=0.05), (lumped, fe)
