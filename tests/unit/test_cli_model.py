@@ -47,7 +47,9 @@ def test_unbalance_json_and_plots(capsys, tmp_path):
     (["campbell", "--speeds", "1"], "--speeds = 1"),
     (["unbalance", "--lp-min", "5000", "--lp-max", "4000"], "--lp-max = 4000.0: must be greater"),
     (["modal", "--model", "magic"], "model = 'magic': allowed"),
-    (["campbell", "--ratio", "-1.5"], "--ratio = -1.5"),
+    # a negative ratio is a counter-rotating HP (valid); too close to 0 or too far is not
+    (["campbell", "--ratio", "-0.05"], "--ratio = -0.05: must be -10..-0.1 or 0.1..10"),
+    (["campbell", "--ratio", "-15"], "--ratio = -15.0: must be a finite number >= -10"),
 ])
 def test_bad_arguments_exit_2_with_a_reason(capsys, argv, msg):
     assert main(argv) == 2

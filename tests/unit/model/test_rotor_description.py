@@ -146,3 +146,18 @@ def test_an_inter_shaft_bearing_off_its_bodies_is_refused():
     assert text == ("inter_shaft_bearing.B4.x.value = 3.0: is 1.75 m outside the D2 body "
                     "(its other planes span 0.4..1.25 m); a bearing sits on the body it "
                     "carries, at most 0.5 m beyond its span")
+
+
+def test_campbell_follows_an_hp_speed_table():
+    from rig_nodes.model import RAD_S_PER_RPM, campbell
+    lp_pts, hp_pts = [0, 2000, 8000], [0, -4000, -12000]
+    system = build_lumped(rotor_config_from_dict(table(lp_pts, hp_pts)))
+    result = campbell(system, np.linspace(0, 8000, 100) * RAD_S_PER_RPM, n_modes=6)
+    assert result.hp_rpm == pytest.approx(np.interp(result.lp_rpm, lp_pts, hp_pts))
+    hp = [c for c in result.critical_speeds if c.excitation == "HP"]
+    assert hp
+    for c in result.critical_speeds:
+        assert c.hp_rpm == pytest.approx(np.interp(c.lp_rpm, lp_pts, hp_pts), rel=1e-9)
+        line = c.lp_rpm if c.excitation == "LP" else abs(c.hp_rpm)
+        assert c.frequency_hz == pytest.approx(line / 60, rel=1e-3)
+    assert all(c.excitation_whirl == "backward" for c in hp)
