@@ -136,7 +136,9 @@ def summary_markdown(run: dict, comparisons: list[CriticalComparison],
         lines.append(f"| {c.order} | {c.probe} | {c.measured_rpm:.1f} | {pred} | {err} | "
                      f"{peak} | {perr} | {af} | {c.mode} |")
     fwd = predictions.critical("LP", "forward")[:2]
-    if set(predictions.system.discs) == {"D1", "D2", "D3", "D4"}:   # the paper's rotor
+    # Table 1 is the paper's co-rotating engine: its rotor (D1..D4), HP turning forward.
+    if set(predictions.system.discs) == {"D1", "D2", "D3", "D4"} and \
+            bool(np.all(predictions.hp_speeds >= 0)):
         lines += ["", "## Table 1 of the paper (1×LP, forward whirl, HP at the speed ratio)",
                   "", "| critical | paper r/min | model r/min |", "|---|---|---|"]
         for i, paper in enumerate(TABLE_1_RPM):
