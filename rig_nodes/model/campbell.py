@@ -128,10 +128,10 @@ class CampbellResult:
                  f"(LP {self.lp_rpm[0]:.0f}-{self.lp_rpm[-1]:.0f} r/min, HP/LP law as configured"
                  f"{', HP counter-rotating' if counter else ''}; whirl in the LP frame, * = "
                  f"the excitation turns the same way: unbalance resonance)",
-                 f"{'LP r/min':>9} {'HP r/min':>9} {'excit.':>7} {'whirl':>10} {'f [Hz]':>8} "
+                 f"{'LP r/min':>9} {'HP r/min':>9} {'excit.':>7} {'whirl':>11} {'f [Hz]':>8} "
                  f"{'zeta':>7}  mode"]
         for c in self.critical_speeds:
-            mark = "*" if c.unbalance_resonance else " "
+            mark = " *" if c.unbalance_resonance else "  "
             lines.append(f"{c.lp_rpm:>9.1f} {c.hp_rpm:>9.1f} {f'{c.order}x{c.excitation}':>7} "
                          f"{c.whirl:>9}{mark} {c.frequency_hz:>8.2f} {c.damping_ratio:>7.4f}  "
                          f"{c.mode}")

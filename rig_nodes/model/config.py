@@ -227,9 +227,29 @@ LEGACY_SECTIONS = {"coupling": "connectors.coupling (end1: {disc: D1, x: ...}, e
                                 "end_support: B5, EI: ...)"}
 
 
+def rotor_config_path(path: str | Path | None) -> Path:
+    """The file a ``--config`` names: the path itself if it exists, else (relative) the
+    same path in the repository (``config/rotors/x.yaml`` from any folder), else a name
+    of config/rotors (``counter_rotating`` or ``counter_rotating.yaml``), as schedule
+    names resolve in config/schedules; a path found nowhere is returned as given (the
+    reader names it)."""
+    if path is None:
+        return DEFAULT_ROTOR_CONFIG
+    p = Path(path)
+    if p.exists() or p.is_absolute():
+        return p
+    rotors = DEFAULT_ROTOR_CONFIG.parent / "rotors"
+    for candidate in (DEFAULT_ROTOR_CONFIG.parent.parent / p, rotors / p,
+                      rotors / f"{p}.yaml"):
+        if candidate.is_file():
+            return candidate
+    return p
+
+
 def load_rotor_config(path: str | Path | None = None) -> RotorConfig:
-    """Read and validate a rotor config file (the shipped default if no path)."""
-    path = Path(path) if path is not None else DEFAULT_ROTOR_CONFIG
+    """Read and validate a rotor config file (the shipped default if no path); a relative
+    path or name not found here is looked up as `rotor_config_path` says."""
+    path = rotor_config_path(path)
     try:
         data = read_yaml_document(path, "rotor config", TOP_LEVEL)
         return rotor_config_from_dict(data, source=str(path))

@@ -222,7 +222,7 @@ def _say(text: str, stream, same_line: bool = False) -> None:
 def run_rig(opts: RunOptions, stream=sys.stdout) -> RunResult:
     """Run the rig once and write its report; RigError on bad input or a failed node."""
     from rig_nodes.launch import read_launch_file
-    from rig_nodes.model.config import load_rotor_config
+    from rig_nodes.model.config import load_rotor_config, rotor_config_path
     from rig_nodes.model.registry import build_model
     from rig_nodes.schedule import load_schedule
 
@@ -250,7 +250,8 @@ def run_rig(opts: RunOptions, stream=sys.stdout) -> RunResult:
         # The simulator follows the schedule itself: no operator commands to turn into
         # setpoints, so the speed node would only cost start-up time.
         "speed_command": "false",
-        "rotor_config": str(Path(opts.rotor_config).resolve()) if opts.rotor_config else "",
+        "rotor_config": str(rotor_config_path(opts.rotor_config).resolve())
+        if opts.rotor_config else "",
         "duration": f"{duration:g}", "seed": str(opts.seed)})
     log_path = report_dir / "rig.log"
     _say(f"rig run {name}: schedule {schedule.label}, {sim_seconds:.0f} s of sim time, "

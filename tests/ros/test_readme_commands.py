@@ -221,6 +221,12 @@ COMMANDS: dict[str, How] = {
         Kind.RUNS, check=all_of(check_campbell, wrote("campbell.png", when="--plot"))),
     "rig unbalance [--unbalance D2:1e-4:0] [--plot bode.png]": How(
         Kind.RUNS, check=wrote("bode.png", when="--plot")),
+    # any rotor (docs/rotor_description.md): an HP unbalance of the counter-rotating
+    # example drives backward modes (marked *), the three-disc example has an FE model
+    "rig campbell --config config/rotors/counter_rotating.yaml": How(
+        Kind.RUNS, check=printed("HP counter-rotating", "1xHP  backward *")),
+    "rig modal --config config/rotors/three_disc_two_bearings.yaml --model fe": How(
+        Kind.RUNS, check=printed("Modes of the fe model at LP 0 r/min")),
     "rig calibrate --targets 3528 4524 --params B3 B4 [--output calibrated.yaml]": How(
         Kind.RUNS, check=all_of(printed("3528", "4524"),
                                 wrote("calibrated.yaml", when="--output"))),

@@ -124,13 +124,13 @@ def test_bad_options_as_processes(tmp_path, argv, expected):
 @pytest.mark.parametrize("argv,expected", [
     (["modal", "--lp-rpm", "inf"], "--lp-rpm = inf"),
     (["modal", "--lp-rpm", "-1"], "--lp-rpm = -1.0: must be a finite number >= 0"),
-    (["modal", "--hp-rpm", "1e6"], "--hp-rpm = 1000000.0: must be a finite number >= 0 and "
+    (["modal", "--hp-rpm", "1e6"], "--hp-rpm = 1000000.0: must be a finite number >= -100000 and "
                                    "<= 100000 (r/min)"),
     (["modal", "--lp-rpm", "90000"], "(the HP speed) = 135000.0: must be"),
     (["modal", "--modes", "0"], "--modes = 0.0: must be an integer >= 1 and <= 16"),
     (["modal", "--modes", "1e9"], "--modes = 1000000000.0: must be an integer >= 1 and <= 16"),
     (["modal", "--modes", "2.5"], "--modes = 2.5: must be an integer"),
-    (["modal", "--ratio", "0"], "--ratio = 0.0: must be a finite number >= 0.1 and <= 10"),
+    (["modal", "--ratio", "0"], "--ratio = 0.0: must be -10..-0.1 or 0.1..10 (HP/LP"),
     (["modal", "--ratio", "nan"], "--ratio = nan"),
     (["campbell", "--ratio", "1e9"], "--ratio = 1000000000.0"),
     (["campbell", "--speeds", "1"], "--speeds = 1.0: must be an integer >= 2"),

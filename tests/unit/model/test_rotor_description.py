@@ -7,6 +7,7 @@ config/rotors/paper.yaml is the default's twin; parts are found by name.
 from __future__ import annotations
 
 import copy
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -161,3 +162,16 @@ def test_campbell_follows_an_hp_speed_table():
         line = c.lp_rpm if c.excitation == "LP" else abs(c.hp_rpm)
         assert c.frequency_hz == pytest.approx(line / 60, rel=1e-3)
     assert all(c.excitation_whirl == "backward" for c in hp)
+
+
+def test_a_config_is_found_by_repository_path_or_name_from_any_folder(tmp_path, monkeypatch):
+    from rig_nodes.model.config import rotor_config_path
+    monkeypatch.chdir(tmp_path)
+    want = ROTORS / "counter_rotating.yaml"
+    for given in ("config/rotors/counter_rotating.yaml", "counter_rotating",
+                  "counter_rotating.yaml"):
+        assert rotor_config_path(given).resolve() == want.resolve()
+    (tmp_path / "counter_rotating.yaml").write_text("a file here wins")
+    assert rotor_config_path("counter_rotating.yaml") == Path("counter_rotating.yaml")
+    with pytest.raises(ConfigError, match=r"'nowhere.yaml': cannot be read"):
+        load_rotor_config("nowhere.yaml")
