@@ -53,7 +53,7 @@ class CampbellGeometry:
 
 def campbell_geometry(result: CampbellResult) -> CampbellGeometry:
     lp = result.lp_rpm
-    speed = {"LP": lp, "HP": result.hp_rpm}
+    speed = {"LP": lp, "HP": np.abs(result.hp_rpm)}     # a line is at n |Ω| (either sense)
     excitations = {f"{n}x{s}": np.column_stack([lp, n * speed[s]])
                    for s, n in result.excitations}
     top = max(float(np.max(p[:, 1])) for p in excitations.values()) if excitations else \

@@ -269,3 +269,14 @@ def test_fe_model_of_the_counter_rotating_rotor_agrees_with_the_lumped_one():
     for lumped, fe in zip(out["lumped"], out["fe"]):
         assert len(lumped) >= 2 and len(fe) >= 2
         assert np.allclose(fe[:2], lumped[:2], rtol=0.05), (lumped, fe)
+
+
+def test_plots_draw_the_excitation_lines_at_n_times_the_speed_magnitude(tmp_path):
+    from rig_nodes.viz.model_scene import campbell_geometry
+    system = build_lumped(load_rotor_config(COUNTER))
+    result = campbell(system, np.linspace(0.0, 6000.0, 40) * RAD_S_PER_RPM, n_modes=4)
+    lines = campbell_geometry(result).excitations
+    assert np.allclose(lines["1xHP"][:, 1], 1.5 * lines["1xHP"][:, 0])    # c/min vs LP r/min
+    assert np.allclose(lines["1xLP"][:, 1], lines["1xLP"][:, 0])
+    png = result.plot(tmp_path / "campbell.png")
+    assert Path(png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
