@@ -18,7 +18,7 @@ RUNUP = "lp: {{start: 300, segments: [{{kind: ramp, to: 6000, rate: 100}}]}}\nhp
 BAD_COMMANDS = [
     ([math.nan], ["speed command [nan]: rejected", "data[0] (lp) = nan",
                   "must be a finite number >= 0 (r/min)"]),
-    ([3000.0, math.inf], ["data[1] (hp) = inf", "must be a finite number >= 0 (r/min)"]),
+    ([3000.0, math.inf], ["data[1] (hp) = inf", "must be a finite number (r/min)"]),
     ([-100.0], ["data[0] (lp) = -100.0", ">= 0 (r/min)"]),
     ([7000.0, 9000.0], ["lp speed 7000 r/min exceeds speed limit lp.max_speed_rpm = 6600 r/min"]),
     ([3000.0, 10500.0], ["hp speed 10500 r/min exceeds speed limit hp.max_speed_rpm = 9900"]),
@@ -51,8 +51,10 @@ def test_bad_command_rejected_and_setpoint_kept(settled, data, fragments):
 
 
 BAD_SCHEDULES = [
-    (RUNUP.format(hp="{ratio: 0}"), ["hp.ratio = 0", "must be a finite number > 0"]),
-    (RUNUP.format(hp="{ratio: -1.5}"), ["hp.ratio = -1.5"]),
+    (RUNUP.format(hp="{ratio: 0}"), ["hp.ratio = 0", "must not be 0"]),
+    # A counter-rotating schedule is valid, but not from a rig whose HP turns forward.
+    (RUNUP.format(hp="{ratio: -1.5}"), ["hp speed changes sign", "the HP spool turns one way"]),
+    (RUNUP.format(hp="{ratio: -11}"), ["hp.ratio = -11", ">= -10 and <= 10"]),
     (RUNUP.format(hp="{ratio: 2.0}"),
      ["hp (= 2 x lp, lp.segments[0]: ramp 300 -> 6000 r/min at 100 r/min/s)",
       "hp speed 12000 r/min exceeds speed limit hp.max_speed_rpm = 9900 r/min"]),
@@ -138,7 +140,7 @@ def test_truncated_schedule_file_names_file_and_line(tmp_path):
 
 
 def test_schedule_errors_name_the_source():
-    with pytest.raises(ConfigError, match=r"^inline YAML: hp.ratio = 0: must be a finite"):
+    with pytest.raises(ConfigError, match=r"^inline YAML: hp.ratio = 0: must not be 0"):
         parse_schedule(RUNUP.format(hp="{ratio: 0}"))
 
 
