@@ -266,8 +266,10 @@ class KalmanOrderEstimator:
         # (the run's first step, or the step after its latest reset)
         self.outs = _Growable({"xo": (k2, c), "po": (k2, n), "xf": (k2, c), "nv": (c,),
                                "xs": (k2, c), "speed": (2,), "accel": (2,), "sample": (),
-                               "step": (), "restart": (n_orders,)},
-                              {"sample": np.int64, "step": np.int64, "restart": np.int64})
+                               "step": (), "restart": (n_orders,), "carrier": (n_orders,),
+                               "merge": (n_orders,)},
+                              {"sample": np.int64, "step": np.int64, "restart": np.int64,
+                               "merge": np.int64})
         self.reset()
 
     # -- run bookkeeping -------------------------------------------------------------
@@ -291,8 +293,11 @@ class KalmanOrderEstimator:
 
     def forward(self, steps: np.ndarray, theta: np.ndarray, signals: np.ndarray,
                 speeds: np.ndarray, accels: np.ndarray, samples: np.ndarray,
-                active: np.ndarray) -> None:
-        """active (m, K) bool: the order has a usable frequency at that step."""
+                active: np.ndarray, carriers: np.ndarray | None = None,
+                merge: np.ndarray | None = None) -> None:
+        """active (m, K) bool: the order has a usable frequency at that step.  Kept with
+        each output for the tracker: `carriers` (m, K) phases and `merge` (m, K) (the order
+        an order is taken from, -1 for none; coincidence.py)."""
         m = len(steps)
         if m == 0:
             return
@@ -328,6 +333,8 @@ class KalmanOrderEstimator:
             ou["sample"][o0:o0 + n_out] = samples[pick]
             ou["step"][o0:o0 + n_out] = steps[pick]
             ou["restart"][o0:o0 + n_out] = restart[:-1][pick]
+            ou["carrier"][o0:o0 + n_out] = 0.0 if carriers is None else carriers[pick]
+            ou["merge"][o0:o0 + n_out] = -1 if merge is None else merge[pick]
         self._restart[:] = restart[-1]
         st.size += m
         ou.size += n_out

@@ -50,7 +50,9 @@ class OrderTrackResult(AmplitudeViews):
     `Quality` bits.  `amplitude_sigma` is the approximate 1-sigma noise of each
     real component of the estimate (same unit), from the innovation variance.
     `lag_s` is the minimum look-ahead of the estimates: ``inf`` for the offline
-    smoother, 0 for a causal filter.
+    smoother, 0 for a causal filter.  `coincident_with` (n, K) int8: the order an
+    estimate was taken from because the two lines coincide there (coincidence.py),
+    -1 for none (None: a result made before coincidences were detected).
     """
 
     times: np.ndarray
@@ -66,6 +68,7 @@ class OrderTrackResult(AmplitudeViews):
     fs_estimation_hz: float
     method: str
     meta: dict[str, Any] = field(default_factory=dict)
+    coincident_with: np.ndarray | None = None
 
     # -- selection -------------------------------------------------------------------
     def __len__(self) -> int:
@@ -90,7 +93,7 @@ class OrderTrackResult(AmplitudeViews):
     # -- derived quantities --------------------------------------------------------------
     @property
     def speed_rad_s(self) -> np.ndarray:
-        """(n, K) speed of each order's shaft, rad/s."""
+        """(n, K) speed of each order's shaft (LP for a combination; order_spec.py), rad/s."""
         if not self.orders:
             return np.zeros((len(self.times), 0))
         return np.column_stack([self.shaft_speed_rad_s[o.shaft] for o in self.orders])
@@ -100,9 +103,25 @@ class OrderTrackResult(AmplitudeViews):
         return self.speed_rad_s * RPM_PER_RAD_S
 
     @property
+    def signed_frequency_hz(self) -> np.ndarray:
+        """(n, K) a Omega_LP + b Omega_HP over 2 pi: negative where the carrier as written
+        turns backward (order_spec.py)."""
+        n = len(self.times)
+        out = np.zeros((n, len(self.orders)))
+        for k, o in enumerate(self.orders):
+            for s, c in o.coefficients.items():
+                out[:, k] += float(c) * self.shaft_speed_rad_s[s]
+        return out / (2.0 * math.pi)
+
+    @property
     def order_frequency_hz(self) -> np.ndarray:
-        h = np.array([o.harmonic for o in self.orders], dtype=float)
-        return self.speed_rad_s * h / (2.0 * math.pi)
+        """(n, K) frequency of each order's line, |a Omega_LP + b Omega_HP| / 2 pi, Hz."""
+        return np.abs(self.signed_frequency_hz)
+
+    def coincidences(self) -> list[dict[str, Any]]:
+        """The coinciding pairs of orders (coincidence.summarize)."""
+        from rig_nodes.analysis.coincidence import summarize
+        return summarize(self)
 
     # -- assembly ------------------------------------------------------------------------
     @classmethod
@@ -125,7 +144,9 @@ class OrderTrackResult(AmplitudeViews):
                                for s in first.shaft_speed_rad_s},
             amplitude=cat([p.amplitude for p in parts]),
             quality=cat([p.quality for p in parts]),
-            amplitude_sigma=cat([p.amplitude_sigma for p in parts]))
+            amplitude_sigma=cat([p.amplitude_sigma for p in parts]),
+            coincident_with=None if any(p.coincident_with is None for p in parts)
+            else cat([p.coincident_with for p in parts]))
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-ready dict (lists of floats; phase in degrees; r/min)."""
@@ -140,7 +161,9 @@ class OrderTrackResult(AmplitudeViews):
                     "phase_lag_deg": self.phase_lag_deg[:, k, c].tolist(),
                     "quality": self.quality[:, k, c].astype(int).tolist(),
                 }
-            orders.append({"name": o.name, "shaft": o.shaft, "harmonic": o.harmonic,
+            orders.append({"name": o.name, "shaft": o.shaft,
+                           "harmonic": None if o.harmonic is None else float(o.harmonic),
+                           "coefficients": {sh: float(c) for sh, c in o.coefficients.items()},
                            "speed_rpm": self.speed_rpm[:, k].tolist(),
                            "frequency_hz": self.order_frequency_hz[:, k].tolist(),
                            "channels": chans})
@@ -155,6 +178,7 @@ class OrderTrackResult(AmplitudeViews):
             "method": self.method,
             "quality_bits": {q.name: int(q.value) for q in Quality},
             "orders": orders,
+            "coincident_orders": self.coincidences(),
             "meta": {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
                      for k, v in self.meta.items() if _jsonable(v)},
         }

@@ -33,10 +33,15 @@ import numpy as np
 from rig_nodes import validation
 from rig_nodes.analysis import bandwidth as bw
 from rig_nodes.analysis import inputs
-from rig_nodes.analysis.decimation import (OVERSAMPLING, DecimationPlan, StreamingDecimator,
-                                           plan_decimation)
+from rig_nodes.analysis.coincidence import merge_map
+from rig_nodes.analysis.decimation import (
+    OVERSAMPLING,
+    DecimationPlan,
+    StreamingDecimator,
+    plan_decimation,
+)
 from rig_nodes.analysis.kalman import DIFFUSE_PRIOR, KalmanOrderEstimator
-from rig_nodes.analysis.orders import Order, parse_orders, shafts_of
+from rig_nodes.analysis.order_spec import Order, coefficient_matrix, parse_orders, shafts_of
 from rig_nodes.analysis.quality import Quality
 from rig_nodes.analysis.result import OrderTrackResult
 from rig_nodes.errors import RigError
@@ -75,12 +80,18 @@ class TrackerSetup:
         return bw.process_noise(self.bandwidth_hz, self.fs_est_hz)
 
     @property
-    def shaft_index(self) -> np.ndarray:
-        return np.array([self.shafts.index(o.shaft) for o in self.orders])
+    def coefficients(self) -> np.ndarray:
+        """(K, S): order k's line is sum_s coefficients[k, s] * Psi_s (order_spec.py)."""
+        return coefficient_matrix(self.orders, self.shafts)
 
-    @property
-    def harmonics(self) -> np.ndarray:
-        return np.array([o.harmonic for o in self.orders], dtype=float)
+    def combine(self, per_shaft: np.ndarray) -> np.ndarray:
+        """(n, S) shaft angles, speeds or accelerations -> (n, K) of each order's line.
+        Term by term, so a one-shaft order's value is its shaft's times n exactly."""
+        c = self.coefficients
+        out = per_shaft[:, 0:1] * c[:, 0]
+        for i in range(1, c.shape[1]):
+            out = out + per_shaft[:, i:i + 1] * c[:, i]
+        return out
 
     @property
     def lag_s(self) -> float:
@@ -193,6 +204,7 @@ class _TrackerCore:
         self.t_origin: float | None = None
         self.run_after_gap = False
         self._next_segment: int | None = None
+        self._coincident_runs: np.ndarray | None = None    # open coincidence runs (streaming)
         self._empty: OrderTrackResult | None = None
         self._empty = self.result([])
 
@@ -209,17 +221,31 @@ class _TrackerCore:
         blk = self.dec.push(signals, angles)
         if len(blk) == 0:
             return []
-        s = self.s
-        theta = blk.angles[:, s.shaft_index] * s.harmonics
-        active = self.order_frequencies(blk.speeds) >= self.min_order_hz
+        freq = self.order_frequencies(blk.speeds)
+        theta = self.carriers(blk.angles, freq)
+        line = np.abs(freq)
+        active = line >= self.min_order_hz
+        merge, self._coincident_runs = merge_map(
+            line, self.s.bandwidth_hz, self.s.fs_est_hz, self.min_order_hz,
+            self._coincident_runs, causal=self.s.lag_steps is not None)
+        active &= merge < 0
         self.est.forward(blk.step, theta, blk.signals, blk.speeds, blk.accels, blk.sample,
-                         active)
+                         active, carriers=theta, merge=merge)
         return self._emit_ready()
 
     def order_frequencies(self, speeds: np.ndarray) -> np.ndarray:
-        """|order frequency| (Hz), (n, K), from shaft speeds (n, S) in rad/s."""
-        s = self.s
-        return np.abs(speeds[:, s.shaft_index]) * s.harmonics / (2.0 * math.pi)
+        """Signed order frequency a Omega_LP + b Omega_HP (Hz), (n, K), from shaft
+        speeds (n, S) in rad/s."""
+        return self.s.combine(speeds) / (2.0 * math.pi)
+
+    @staticmethod
+    def forward_sign(freq: np.ndarray) -> np.ndarray:
+        """+1, or -1 where the order's carrier turns backward (order_spec.py)."""
+        return np.where(freq < 0.0, -1.0, 1.0)
+
+    def carriers(self, angles: np.ndarray, freq: np.ndarray) -> np.ndarray:
+        """Forward-turning carrier phases sign(f) (a Psi_LP + b Psi_HP), (n, K)."""
+        return self.s.combine(angles) * self.forward_sign(freq)
 
     def _emit_ready(self) -> list[dict]:
         lag, est = self.s.lag_steps, self.est
@@ -250,6 +276,7 @@ class _TrackerCore:
             chunks.append(self._chunk(slice(0, est.outs.size), est.outs["xs"], reason))
         est.reset()
         self._next_segment = None
+        self._coincident_runs = None
         self.run_after_gap = False
         return chunks
 
@@ -274,18 +301,18 @@ class _TrackerCore:
                              outs["speed"][rows, :len(self.s.shafts)].copy(),
                              outs["accel"][rows, :len(self.s.shafts)].copy(),
                              outs["nv"][rows].copy(),
-                             est.first_step, last_step, end_reason, support)
+                             est.first_step, last_step, end_reason, support,
+                             outs["carrier"][rows].copy(), outs["merge"][rows].copy())
 
     def assemble(self, samples, amp, speeds, accels, noise_var, first_step, last_step,
-                 end_reason, support: dict | None = None) -> dict:
+                 end_reason, support: dict | None = None, carriers=None, merge=None) -> dict:
         s = self.s
         times = self.time_of_sample(samples).astype(float)
         sigma = np.sqrt(2.0 * self.noise_gain * noise_var)[:, None, :] \
             * np.ones((1, len(s.orders), 1))
-        freq = speeds[:, s.shaft_index] * s.harmonics / (2.0 * math.pi)
+        freq = self.order_frequencies(speeds)
         quality = np.zeros(amp.shape, dtype=np.uint8)
-        close = bw.orders_too_close(freq, accels[:, s.shaft_index] * s.harmonics
-                                    / (2.0 * math.pi), s.bandwidth_hz)
+        close = bw.orders_too_close(freq, self.order_frequencies(accels), s.bandwidth_hz)
         quality[close] |= np.uint8(Quality.ORDERS_TOO_CLOSE)
         low = (np.abs(amp) < s.low_snr_ratio * sigma) \
             | (np.abs(freq) > s.plan.passband_hz)[:, :, None]
@@ -311,8 +338,22 @@ class _TrackerCore:
             if "until" in support:
                 fresh |= support["until"] < settle_steps
             quality[fresh] |= np.uint8(Quality.SETTLING)
+        if merge is None:
+            merge = np.full(freq.shape, -1, dtype=np.int64)
+        elif (merge >= 0).any():
+            # a coincident order is its representative's line against its own carrier
+            # (coincidence.py); representatives come first, so one pass resolves chains
+            for k in range(len(s.orders)):
+                rows = np.flatnonzero(merge[:, k] >= 0)
+                if not len(rows):
+                    continue
+                rep = merge[rows, k]
+                turn = np.exp(1j * (carriers[rows, rep] - carriers[rows, k]))
+                amp[rows, k, :] = amp[rows, rep, :] * turn[:, None]
+                sigma[rows, k, :] = sigma[rows, rep, :]
+                quality[rows, k, :] = quality[rows, rep, :] | np.uint8(Quality.ORDERS_TOO_CLOSE)
         return {"times": times, "amplitude": amp, "quality": quality, "sigma": sigma,
-                "speeds": speeds}
+                "speeds": speeds, "coincident_with": merge.astype(np.int8)}
 
     def result(self, chunks: list[dict]) -> OrderTrackResult:
         if not chunks and self._empty is not None:
@@ -326,17 +367,19 @@ class _TrackerCore:
             quality = cat([ch["quality"] for ch in chunks])
             sigma = cat([ch["sigma"] for ch in chunks])
             speeds = cat([ch["speeds"] for ch in chunks])
+            coincident = cat([ch["coincident_with"] for ch in chunks])
         else:
             times, speeds = np.zeros(0), np.zeros((0, n_sh))
             amp = np.zeros((0, k, c), complex)
             quality = np.zeros((0, k, c), np.uint8)
             sigma = np.zeros((0, k, c))
+            coincident = np.zeros((0, k), np.int8)
         return OrderTrackResult(
             times=times, orders=s.orders, channel_names=s.channel_names, unit=s.unit,
             shaft_speed_rad_s={sh: speeds[:, i] for i, sh in enumerate(s.shafts)},
             amplitude=amp, quality=quality, amplitude_sigma=sigma,
             bandwidth_hz=s.bandwidth_hz, lag_s=s.lag_s, fs_estimation_hz=s.fs_est_hz,
-            method=s.method, meta=dict(s.meta))
+            method=s.method, meta=dict(s.meta), coincident_with=coincident)
 
 
 # ------------------------------------------------------------------------------------------
@@ -348,9 +391,7 @@ def record_order_frequencies(angles: np.ndarray, shafts, orders, fs: float):
     if len(coarse) < 2:
         return np.zeros((1, len(orders))), dt
     omega = np.gradient(coarse, dt, axis=0)
-    idx = [shafts.index(o.shaft) for o in orders]
-    harm = np.array([o.harmonic for o in orders], dtype=float)
-    return omega[:, idx] * harm / (2.0 * math.pi), dt
+    return omega @ coefficient_matrix(orders, shafts).T / (2.0 * math.pi), dt
 
 
 def record_passband(order_freq_hz: np.ndarray) -> float:
@@ -414,7 +455,13 @@ def _track_ls(core: _TrackerCore, sig: np.ndarray, ang: np.ndarray) -> list[dict
     blk = core.dec.push(sig, ang)
     if len(blk) == 0:
         return []
-    theta = blk.angles[:, s.shaft_index] * s.harmonics
+    freq = core.order_frequencies(blk.speeds)
+    theta = core.carriers(blk.angles, freq)
+    merge, _ = merge_map(np.abs(freq), s.bandwidth_hz, s.fs_est_hz, core.min_order_hz,
+                         causal=False)
+    if (merge >= 0).any():
+        raise RigError("method = 'ls': coincident orders (coincidence.py) are handled by the "
+                       "'kalman' method only")
     amp = vold_kalman_ls(blk.signals, theta, s.q)
     fit = np.einsum("tkc,tk->tc", amp, np.exp(1j * theta)).real
     noise_var = np.var(blk.signals - fit, axis=0)[None, :] * np.ones((len(blk), 1))
@@ -457,7 +504,7 @@ class StreamingOrderTracker:
         sweep = None if sweep_rate_hz_per_s is None else \
             inputs.non_negative("sweep_rate_hz_per_s", sweep_rate_hz_per_s, "Hz/s")
         if max_order_hz is None:
-            top = max(o.harmonic for o in order_list)
+            top = max(o.max_multiple for o in order_list)
             passband = top * DEFAULT_MAX_SHAFT_RPM / 60.0
         else:
             passband = inputs.positive("max_order_hz", max_order_hz, "Hz")

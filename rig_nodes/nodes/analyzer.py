@@ -102,7 +102,7 @@ class AnalyzerParams:
     @property
     def sweep_rate_hz_per_s(self) -> float:
         """Sweep rate of the highest tracked order line, Hz/s."""
-        top = max(o.harmonic for o in self.orders)
+        top = max(o.max_multiple for o in self.orders)
         return top * self.sweep_rate_rpm_per_s / 60.0
 
 
@@ -269,7 +269,7 @@ class Analyzer(Node):
         self.tracker = StreamingOrderTracker(
             names, 1.0 / period, p.orders, p.bandwidth_hz, p.lag_s, unit=unit,
             output_rate_hz=p.output_rate_hz,
-            max_order_hz=max(o.harmonic for o in p.orders) * p.max_shaft_rpm / 60.0,
+            max_order_hz=max(o.max_multiple for o in p.orders) * p.max_shaft_rpm / 60.0,
             sweep_rate_hz_per_s=p.sweep_rate_hz_per_s, low_snr_phase_deg=p.low_snr_phase_deg)
         self.encoder = OrderTrackArrayEncoder(self.get_name(), [o.name for o in p.orders],
                                               names, unit)

@@ -147,10 +147,12 @@ def test_the_run_up_after_a_standstill_matches_the_truth(runs, which):
     assert assessed > 0.5 * after.sum() * 8
 
 
-def test_two_orders_held_on_one_line_stay_bounded_and_their_sum_is_right():
-    """HP at exactly 2 x LP for 60 s: 1xHP and 2xLP are one line and only their sum is
-    in the data.  Before the fix the split between them ran away (a 5 um signal gave
-    15 um estimates after 3 s and the covariance lost positive definiteness)."""
+def test_two_orders_held_on_one_line_stay_bounded_and_are_tracked_once():
+    """HP at exactly 2 x LP for 60 s: 1xHP and 2xLP are one line.  Before the fix the
+    split between them ran away (a 5 um signal gave 15 um estimates after 3 s and the
+    covariance lost positive definiteness); now the coincidence is detected after one
+    settling time (coincidence.py) and the line is tracked once, as 1xHP (listed first),
+    2xLP reporting the same line, never a split of it."""
     t = np.arange(int(60 * FS)) / FS
     lp = 2 * math.pi * 40.0 * t
     ang = {"lp": lp, "hp": 2.0 * lp}
@@ -173,8 +175,14 @@ def test_two_orders_held_on_one_line_stay_bounded_and_their_sum_is_right():
     settled = (res.times > 2.0) & ~(res.quality[:, k_hp, 0] & Quality.SETTLING).astype(bool) \
         & ~(res.quality[:, k_2lp, 0] & Quality.SETTLING).astype(bool)
     assert settled.mean() > 0.8
-    total = res.amplitude[settled, k_hp, 0] + res.amplitude[settled, k_2lp, 0]
-    err = np.abs(total / a_sum - 1.0)
-    print(f"1xHP + 2xLP against the line's amplitude: max error {100 * err.max():.3f} %")
+    line = res.amplitude[settled, k_hp, 0]
+    err = np.abs(line / a_sum - 1.0)
+    print(f"1xHP (the line, tracked once) against its amplitude: max error "
+          f"{100 * err.max():.3f} %")
     assert err.max() < 0.01
+    # 2xLP is that line against its own carrier (here the same phase: HP = 2 LP exactly)
+    assert np.abs(res.amplitude[settled, k_2lp, :] - res.amplitude[settled, k_hp, :]).max() \
+        < 1e-12 * abs(a_sum)
+    merged = res.coincident_with[:, k_2lp] == k_hp
+    assert merged[res.times > 2.0].all() and (res.coincident_with[:, [0, 1, 3]] == -1).all()
     assert np.abs(res.amplitude).max() < 2 * abs(a_sum)
