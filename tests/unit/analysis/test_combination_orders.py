@@ -101,7 +101,8 @@ def test_one_shaft_orders_give_bit_identical_estimates_through_the_combination_p
     from fractions import Fraction
     t, sig, ang, _ = record()
     a = track_orders(sig, ang, FS, ["0.5xLP", "1.5xHP"], channel_names=["x", "y"])
-    b = track_orders(sig, ang, FS, [("lp", Fraction(1, 2)), ("HP", Fraction(3, 2))], channel_names=["x", "y"])
+    b = track_orders(sig, ang, FS, [("lp", Fraction(1, 2)), ("HP", Fraction(3, 2))],
+                     channel_names=["x", "y"])
     assert a.orders == b.orders and np.array_equal(a.amplitude, b.amplitude)
 
 
