@@ -39,16 +39,19 @@ from typing import Any
 
 import numpy as np
 
+from rig_nodes import validation
 from rig_nodes.analysis import bandwidth as bw
 from rig_nodes.analysis import inputs
 from rig_nodes.analysis.bag_record import (KEYPHASOR_TOPIC, PROBES_TOPIC, SHAFT_TOPIC,
                                            BagRecord, read_bag_record)
 from rig_nodes.analysis.bode import (REJECTIONS, CriticalSpeed, bode_curves,
                                      find_critical_speeds)
+from rig_nodes.analysis.coincidence import notes as coincidence_notes
 from rig_nodes.analysis.operating_ranges import Ranges, resolve_ranges
 from rig_nodes.analysis.orders import parse_orders, shafts_of
 from rig_nodes.analysis.quality import Quality
 from rig_nodes.analysis.result import OrderTrackResult
+from rig_nodes.analysis.spectrum import plot_waterfall, record_waterfalls, spectrum_summary
 from rig_nodes.analysis.tracker import (DEFAULT_OUTPUT_RATE_HZ, choose_bandwidth,
                                         record_order_frequencies, record_passband, track_orders)
 from rig_nodes.errors import RigError
@@ -84,6 +87,7 @@ class BagAnalysis:
     warnings: list[str] = field(default_factory=list)
     files: dict[str, Path] = field(default_factory=dict)
     rejected_peaks: list[CriticalSpeed] = field(default_factory=list)   # and why (reasons)
+    waterfalls: list = field(default_factory=list, repr=False)   # spectrum.Waterfall per station
 
     # -- summary ---------------------------------------------------------------------------
     def critical_speed_dicts(self) -> list[dict[str, Any]]:
@@ -142,6 +146,8 @@ class BagAnalysis:
                                for c in self.rejected_peaks],
             "rejection_reasons": REJECTIONS,
             "peak_response": peak,
+            "coincident_orders": res.coincidences(),
+            **({"spectrum": spectrum_summary(self.waterfalls)} if self.waterfalls else {}),
             "files": {k: p.name for k, p in self.files.items()},
             "warnings": list(self.warnings),
         })
@@ -199,6 +205,10 @@ class BagAnalysis:
             ch = self.strongest_channel()
             files["order_map"] = out / f"order_map_{ch}.png"
             res.plot_order_map(files["order_map"], channel=ch)
+            for wf in self.waterfalls:
+                files[f"waterfall_{wf.station}"] = out / f"waterfall_{wf.station}.png"
+                plot_waterfall(wf, files[f"waterfall_{wf.station}"],
+                               orders=[o.name for o in res.orders])
         files["bode_table"] = out / BODE_TABLE_FILE
         self._write_bode_table(files["bode_table"], ones)
         files["summary"] = out / SUMMARY_FILE
@@ -267,7 +277,8 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
                 operating_range_rpm: Any = None, schedule: Any = None, plots: bool = True,
                 probes_topic: str = PROBES_TOPIC, shaft_topic: str = SHAFT_TOPIC,
                 keyphasor_topic: str = KEYPHASOR_TOPIC,
-                output_rate_hz: float = DEFAULT_OUTPUT_RATE_HZ) -> BagAnalysis:
+                output_rate_hz: float = DEFAULT_OUTPUT_RATE_HZ, spectrum: bool = False,
+                spectrum_window_s: Any = None) -> BagAnalysis:
     """Analyse one recorded run (see the module doc); with `output_dir`, write the report.
 
     orders: tracked orders (default 1xLP, 1xHP, 2xLP, 2xHP; critical speeds come from
@@ -275,8 +286,15 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
     operating_range_rpm / schedule: see operating_ranges.py (default: the schedule the
     bag recorded on /rig/schedule_state, if any).  Problems with the data (damage,
     dropped blocks) are warnings (`BagAnalysis.warnings`), bad arguments RigError.
+    Orders that coincide under the run's speed law are tracked once and named in a
+    warning (coincidence.py).  spectrum: also the full spectrum and waterfall of each
+    x/y probe pair (spectrum.py; `spectrum_window_s`, default 1 s).
     """
     order_list = parse_orders(orders)
+    if spectrum_window_s is not None:       # refused before the work, not after it
+        spectrum_window_s = validation.number("spectrum_window_s", spectrum_window_s,
+                                              low=0.01, high=60.0, unit="s")
+        spectrum = True
     ranges, source, notes = resolve_ranges(operating_range_rpm, schedule)
     record = read_bag_record(bag_path, probes_topic=probes_topic, shaft_topic=shaft_topic,
                              keyphasor_topic=keyphasor_topic, shafts=shafts_of(order_list))
@@ -290,8 +308,12 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
             (criticals if cs.is_resonance else rejected).append(cs)
     criticals.sort(key=lambda c: (c.time_s, c.order, c.probe))
     analysis = BagAnalysis(Path(bag_path), record, result, criticals, ranges, source,
-                           record.warnings + notes + notes_track + rejection_notes(rejected),
+                           record.warnings + notes + notes_track + rejection_notes(rejected)
+                           + coincidence_notes(result.coincidences()),
                            rejected_peaks=rejected)
+    if spectrum:
+        analysis.waterfalls = record_waterfalls(record, result.orders,
+                                                window_s=spectrum_window_s)
     if output_dir is not None:
         analysis.write(output_dir, plots=plots)
     return analysis

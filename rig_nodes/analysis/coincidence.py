@@ -3,7 +3,7 @@
 Two orders coincide when their line frequencies |f_i| and |f_j| are the same: under a
 speed law HP = rho x LP this holds for every speed when rho is one of
 order_spec.coincidence_ratios (``1xHP-1xLP`` and ``0.5xLP`` at rho = 1.5; ``1xHP`` and
-``1.5xLP`` at any rho = 1.5).  Their carriers then differ by a constant phase only and
+``1.5xLP`` at rho = 1.5).  Their carriers then differ by a constant phase only and
 no filter can tell the two apart: the joint estimator would split the one line between
 them in a proportion set by its prior.  So they are never estimated as two.
 
@@ -100,6 +100,11 @@ def summarize(result: Any) -> list[dict[str, Any]]:
         for i in sorted(set(cw[:, j][cw[:, j] >= 0].tolist())):
             rows = np.flatnonzero(cw[:, j] == i)
             rep = result.orders[i]
+            lp = result.shaft_speed_rad_s.get("lp")
+            hp = result.shaft_speed_rad_s.get("hp")
+            ratio = None
+            if lp is not None and hp is not None and np.all(lp[rows] > 0):
+                ratio = float(np.median(hp[rows] / lp[rows]))
             out.append({
                 "orders": [rep.name, o.name],
                 "tracked_as": rep.name,
@@ -107,6 +112,7 @@ def summarize(result: Any) -> list[dict[str, Any]]:
                 "fraction_of_estimates": len(rows) / n,
                 "from_s": float(result.times[rows[0]]),
                 "to_s": float(result.times[rows[-1]]),
+                "hp_lp_ratio": ratio,
                 "coincide_at_hp_lp_ratio": [float(r) for r in coincidence_ratios(rep, o)],
             })
     return out
@@ -117,8 +123,8 @@ def notes(entries: list[dict[str, Any]]) -> list[str]:
     lines = []
     for e in entries:
         a, b = e["orders"]
-        ratio = ", ".join(f"{r:g}" for r in e["coincide_at_hp_lp_ratio"])
-        lines.append(f"orders {a} and {b} coincide (one line; HP/LP = {ratio}) for "
+        at = "" if e["hp_lp_ratio"] is None else f" at HP/LP = {e['hp_lp_ratio']:.4g}"
+        lines.append(f"orders {a} and {b} coincide (one line{at}) for "
                      f"{100 * e['fraction_of_estimates']:.0f} % of the estimates "
                      f"({e['from_s']:.2f}-{e['to_s']:.2f} s): tracked once as {a}; {b} there "
                      f"is the same line, flagged ORDERS_TOO_CLOSE")

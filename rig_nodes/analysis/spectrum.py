@@ -46,6 +46,7 @@ MAX_WINDOW_SAMPLES = 1 << 22       # 4 Mi samples per FFT
 DEFAULT_MAX_LINES = 12             # main lines listed per station
 MIN_LINE_FRACTION = 0.02           # of the largest line of the station's waterfall
 NOISE_FLOOR_FACTOR = 10.0          # a line stands this far above the median bin
+WATERFALL_DYNAMIC_RANGE = 1e-3     # colour scale of the waterfall plot: 60 dB below its top
 RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 #: Orders a line may be named after, besides the tracked ones: harmonics and
 #: sub-harmonics of each shaft and the simplest LP/HP combinations.
@@ -216,9 +217,12 @@ def name_line(f_hz: float, lp_rad_s: float, hp_rad_s: float, orders: Sequence[Or
               tolerance_hz: float) -> list[str]:
     """Names of the orders whose line frequency |f| is within `tolerance_hz` of |f_hz|."""
     out = []
+    known = {"lp": math.isfinite(lp_rad_s), "hp": math.isfinite(hp_rad_s)}
     for o in orders:
-        f = abs(o.frequency_hz(lp_rad_s if math.isfinite(lp_rad_s) else 0.0,
-                               hp_rad_s if math.isfinite(hp_rad_s) else 0.0))
+        if not all(known[s] for s in o.shafts):
+            continue                          # a shaft without angles: cannot say
+        f = abs(o.frequency_hz(lp_rad_s if known["lp"] else 0.0,
+                               hp_rad_s if known["hp"] else 0.0))
         if f > 0 and abs(f - abs(f_hz)) <= tolerance_hz:
             out.append(o.name)
     return out
@@ -284,10 +288,12 @@ def plot_waterfall(wf: Waterfall, path, orders: Sequence[Any] = (), *,
     amp = scale * wf.amplitude_0pk
     y = wf.lp_rpm if np.all(np.isfinite(wf.lp_rpm)) else wf.times_s
     order_rows = np.argsort(y, kind="stable")
-    vmax = float(np.percentile(amp, 99.9)) or 1.0
-    mesh = ax_w.pcolormesh(wf.freqs_hz, y[order_rows], amp[order_rows], shading="nearest",
-                           cmap="magma", vmin=0.0, vmax=vmax)
-    fig.colorbar(mesh, ax=ax_w, label=f"radius [{wf.unit} {label}]")
+    from matplotlib.colors import LogNorm
+    vmax = float(amp.max()) or 1.0
+    vmin = vmax * WATERFALL_DYNAMIC_RANGE
+    mesh = ax_w.pcolormesh(wf.freqs_hz, y[order_rows], np.clip(amp[order_rows], vmin, None),
+                           shading="nearest", cmap="magma", norm=LogNorm(vmin, vmax))
+    fig.colorbar(mesh, ax=ax_w, label=f"radius [{wf.unit} {label}] (log)")
     lp, hp = wf.lp_rpm / RPM_PER_RAD_S, wf.hp_rpm / RPM_PER_RAD_S
     for spec in orders:
         o = parse_order(spec, "orders")
@@ -318,3 +324,53 @@ def plot_waterfall(wf: Waterfall, path, orders: Sequence[Any] = (), *,
         ax.grid(True, alpha=0.3)
     _save(fig, path)
     return fig
+
+
+def record_waterfalls(record: Any, orders: Sequence[Any], *, window_s: Any = None,
+                      max_hz: float | None = None) -> list[Waterfall]:
+    """Waterfalls of a bag record (analysis.bag_record.BagRecord): every contiguous segment
+    cut into windows, the rows of all segments joined per station.  `max_hz` None: up to
+    4 x the fastest shaft's frequency in the record (and at least 50 Hz)."""
+    window = DEFAULT_WINDOW_S if window_s is None else window_s
+    if max_hz is None:
+        top = 0.0
+        for seg in record.segments:
+            for a in seg.angles.values():
+                if len(a) > 1:
+                    top = max(top, float(np.max(np.abs(np.diff(a)))) * record.fs_hz
+                              / (2.0 * math.pi))
+        max_hz = max(50.0, 4.0 * top)
+    max_hz = min(float(max_hz), 0.5 * record.fs_hz)
+    joined: dict[str, list[Waterfall]] = {}
+    for seg in record.segments:
+        for wf in waterfalls(seg.probes, record.channel_names, record.fs_hz, seg.angles,
+                             unit=record.unit, t0=seg.t0, window_s=window,
+                             step_s=0.5 * float(window), max_hz=max_hz, orders=orders):
+            if len(wf.times_s):
+                joined.setdefault(wf.station, []).append(wf)
+    out = []
+    names = [parse_order(o, "orders") for o in orders]
+    cand = [parse_order(c) for c in dict.fromkeys([o.name for o in names]
+                                                  + list(CANDIDATE_ORDERS))]
+    for station, parts in joined.items():
+        first = parts[0]
+        wf = Waterfall(station, first.unit, first.window_s, first.step_s,
+                       np.concatenate([p.times_s for p in parts]),
+                       np.concatenate([p.lp_rpm for p in parts]),
+                       np.concatenate([p.hp_rpm for p in parts]), first.freqs_hz,
+                       np.concatenate([p.amplitude_0pk for p in parts]))
+        wf.lines = main_lines(wf, cand)
+        out.append(wf)
+    return out
+
+
+def spectrum_summary(wfs: Sequence[Waterfall]) -> dict[str, Any]:
+    """The JSON summary of a run's waterfalls: conventions and the main lines per station."""
+    first = wfs[0] if wfs else None
+    return {"convention": SPECTRUM_CONVENTION,
+            "window_s": None if first is None else first.window_s,
+            "step_s": None if first is None else first.step_s,
+            "resolution_hz": None if first is None else first.resolution_hz,
+            "max_frequency_hz": None if first is None or not len(first.freqs_hz)
+            else float(first.freqs_hz[-1]),
+            "stations": {wf.station: wf.summary() for wf in wfs}}

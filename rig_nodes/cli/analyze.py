@@ -20,7 +20,10 @@ def register(subparsers) -> None:
                    help="report folder (default: reports/<bag name>/ in the repository)")
     p.add_argument("--json", action="store_true", help="print the JSON summary instead of a table")
     p.add_argument("--orders", nargs="+", metavar="ORDER",
-                   help="orders to track, e.g. 1xLP 1xHP 2xLP (default 1xLP 1xHP 2xLP 2xHP)")
+                   help="orders to track (default 1xLP 1xHP 2xLP 2xHP): n xLP or n xHP with n "
+                        "a positive rational (0.5xLP, 1/3xHP, 3xLP) or a combination of both "
+                        "shafts with integers (1xHP-1xLP, 2xLP+1xHP); at most 16. Orders that "
+                        "coincide under the run's speed law are tracked once and named")
     p.add_argument("--bandwidth", type=float, metavar="HZ",
                    help="tracking bandwidth (default: automatic, sqrt of the fastest sweep "
                         "rate, at least 0.5 Hz and 4 / record length)")
@@ -32,6 +35,13 @@ def register(subparsers) -> None:
     p.add_argument("--schedule", metavar="NAME",
                    help="take the operating ranges from this schedule's dwell speeds (default: "
                         "the schedule recorded on /rig/schedule_state, if any)")
+    p.add_argument("--spectrum", action="store_true",
+                   help="also the full spectrum of each x/y probe pair (FFT of x + i y: "
+                        "forward whirl at f > 0, backward at f < 0) as a waterfall against "
+                        "speed: waterfall_<station>.png and 'spectrum' (main lines) in the JSON")
+    p.add_argument("--spectrum-window", type=float, metavar="S",
+                   help="segment length of the spectra, s (default 1: 1 Hz resolution; "
+                        "0.01-60); implies --spectrum")
     p.add_argument("--no-plots", action="store_true", help="skip the PNGs (faster)")
     p.set_defaults(func=run)
 
@@ -59,7 +69,8 @@ def run(args) -> int:
         warnings.simplefilter("ignore")
         analysis = analyze_bag(args.bag, output, orders=args.orders, bandwidth_hz=bandwidth,
                                operating_range_rpm=ranges or None, schedule=args.schedule,
-                               plots=not args.no_plots)
+                               plots=not args.no_plots, spectrum=args.spectrum,
+                               spectrum_window_s=args.spectrum_window)
     if args.json:
         json.dump(analysis.to_dict(), sys.stdout, indent=1)
         sys.stdout.write("\n")
