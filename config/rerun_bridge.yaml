@@ -23,6 +23,9 @@
     orbit_window_s: 0.1            # each orbit strip shows the last this-many seconds
     orbit_max_points: 250          # points per orbit strip at most
     waveform_window_s: 1.0         # waveform panels show the last this-many seconds
+    spectrum_window_s: 1.0         # full spectra of x + i y per probe station: window, s (resolution 1 / window)
+    spectrum_step_s: 0.5           # one spectrum per station this often, s (0 = no spectra)
+    spectrum_max_hz: 500.0         # frequencies kept in the spectra, |f| <= this, Hz
     orders: [1xLP, 1xHP, 2xLP, 2xHP]   # (rig view: orders tracked offline when the bag has no order_tracks)
     bode_orders: [1xLP, 1xHP]      # orders with Bode / polar panels
     campbell_lp_max_rpm: 8000.0    # Campbell diagram up to this LP speed, r/min

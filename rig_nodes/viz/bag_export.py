@@ -193,13 +193,13 @@ def _convert(reader: BagReader, topics: dict[str, str], sink: RerunSink,
     for rel in BLOCK_TOPICS:
         if rel in pending:
             flush(rel)
-    for topic, n in summary.malformed.items():
-        note(f"{topic}: {n} message(s) could not be decoded and were skipped; first: "
-             f"{first_error[topic]}")
-
     shaft_block_topic = next((t for t, r in topics.items() if r == "shaft_block"), "")
     if not summary.messages.get(shaft_block_topic):   # JointState speeds only as a fallback
         sink.send(logger.joint_states(pending.get("shafts", [])))
+    sink.send(logger.finish())                       # spectrum rows still waiting
+    for topic, n in summary.malformed.items():
+        note(f"{topic}: {n} message(s) could not be decoded and were skipped; first: "
+             f"{first_error[topic]}")
 
     if pending.get("order_tracks"):
         summary.orders_source = "recorded"

@@ -72,7 +72,29 @@ class FlipY:
     path: str
 
 
-Batch = Union[ScalarBatch, StripBatch, PointBatch, SeriesStyle, FlipY]
+@dataclass(frozen=True)
+class BarBatch:
+    """One bar chart per row (a full spectrum: values against a fixed abscissa)."""
+
+    path: str
+    timelines: Timelines
+    values: np.ndarray               # (n, bins)
+    abscissa: np.ndarray             # (bins,)
+
+
+@dataclass(frozen=True)
+class CloudBatch:
+    """A set of coloured 2-D points per row (a waterfall row)."""
+
+    path: str
+    timelines: Timelines
+    positions: np.ndarray            # (sum(lengths), 2)
+    colors: np.ndarray               # (sum(lengths), 4) uint8 RGBA
+    lengths: np.ndarray              # (n,) points of each row
+    radius: float = 0.5
+
+
+Batch = Union[ScalarBatch, StripBatch, PointBatch, BarBatch, CloudBatch, SeriesStyle, FlipY]
 
 
 def rows(batches: list[Batch]) -> dict[str, int]:

@@ -9,6 +9,9 @@ Tabs:
 * **Bode <order>** -- amplitude (pk-pk) and Bently phase lag vs time (pick the
   ``lp_rpm`` timeline to read them vs LP speed), and the polar trace up to the
   time cursor;
+* **Spectra** -- per probe station the full spectrum of x + i y at the time cursor
+  (forward whirl at f > 0, backward at f < 0) and the waterfall up to the cursor
+  (frequency against LP speed, both Hz: an order is the line f = n x LP);
 * **Campbell** and **Mode shapes** -- static model content.
 
 Contents are listed explicitly (entity paths of entities.py), so the layout
@@ -81,6 +84,23 @@ def bode_tab(layout: RigLayout, order: str) -> rrb.Container:
                           name=f"Bode {order}")
 
 
+def spectra_tab(layout: RigLayout) -> rrb.Container:
+    rows = []
+    for station, _, _ in layout.stations:
+        full = rrb.BarChartView(
+            name=f"{station} full spectrum: radius [µm pk-pk] vs frequency [Hz] "
+                 "(f < 0 backward whirl)", origin="/",
+            contents=[ent.spectrum(station, "full")])
+        fall = rrb.Spatial2DView(
+            name=f"{station} waterfall: frequency [Hz] vs LP speed [Hz = r/min / 60]",
+            origin="/", contents=[ent.spectrum(station, "waterfall")],
+            time_ranges=_up_to_cursor())
+        rows.append(rrb.Horizontal(full, fall, column_shares=[1, 1]))
+    if not rows:
+        return rrb.TextDocumentView(name="Spectra (no x/y probe stations)")
+    return rrb.Vertical(*rows, name="Spectra")
+
+
 def default_blueprint(layout: RigLayout, scene: ModelScene | None = None,
                       options: ViewOptions | None = None) -> rrb.Blueprint:
     o = options or ViewOptions()
@@ -116,6 +136,7 @@ def default_blueprint(layout: RigLayout, scene: ModelScene | None = None,
                          waveform_view("bearing forces", forces, o.waveform_window_s, "N"),
                          name="Shafts & forces")]
     tabs += [bode_tab(layout, order) for order in layout.bode_orders]
+    tabs.append(spectra_tab(layout))
     if scene is not None:
         tabs.append(rrb.Spatial2DView(
             name="Campbell: frequency [c/min] vs LP speed [r/min]", origin=ent.MODEL,

@@ -14,6 +14,11 @@ the tests agree:
 ``orders/<channel>/<order>/quality``               OrderTrack quality bit set (Scalars)
 ``orders/<channel>/<order>/polar``                 polar point, radius pk-pk, angle = lag
                                                    clockwise from the top (Points2D)
+``spectra/<station>/full``                         full spectrum of x + i y: radius µm pk-pk
+                                                   vs signed frequency Hz (f < 0 backward
+                                                   whirl) (BarChart)
+``spectra/<station>/waterfall``                    waterfall rows: points (frequency Hz, LP
+                                                   speed Hz) coloured by radius (Points2D)
 ``model/campbell/...``                             Campbell diagram (static, 2-D)
 ``model/modes/<k>/...``                            mode shape k = 1, 2, 3 (static, 3-D)
 =================================================  ==========================================
@@ -29,6 +34,8 @@ import re
 from collections.abc import Iterable, Sequence
 
 PROBES, FORCES, SHAFTS, ORBITS, ORDERS = "probes", "forces", "shafts", "orbits", "orders"
+SPECTRA = "spectra"
+SPECTRUM_KINDS = ("full", "waterfall")
 MODEL = "model"
 CAMPBELL = f"{MODEL}/campbell"
 MODES = f"{MODEL}/modes"
@@ -81,6 +88,12 @@ def order(channel: str, order_name: str, quantity: str) -> str:
     if quantity not in ORDER_QUANTITIES:
         raise ValueError(f"quantity {quantity!r} not one of {ORDER_QUANTITIES}")
     return f"{ORDERS}/{part(channel)}/{part(order_name)}/{quantity}"
+
+
+def spectrum(station: str, kind: str) -> str:
+    if kind not in SPECTRUM_KINDS:
+        raise ValueError(f"kind {kind!r} not one of {SPECTRUM_KINDS}")
+    return f"{SPECTRA}/{part(station)}/{kind}"
 
 
 def mode(k: int) -> str:

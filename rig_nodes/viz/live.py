@@ -103,4 +103,5 @@ class LiveBridgeCore:
 
     def close(self) -> None:
         self.flush()
+        self.sink.send(self.logger.finish())     # spectrum rows still waiting for a speed
         self.sink.close()

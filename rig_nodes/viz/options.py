@@ -28,6 +28,9 @@ class ViewOptions:
     orbit_window_s: float = 0.1        # each strip shows the last this-many seconds
     orbit_max_points: int = 250        # points per strip at most (sets the strip stride)
     waveform_window_s: float = 1.0     # time-series panels show the last this-many seconds
+    spectrum_window_s: float = 1.0     # full spectra of x + i y: window (1 Hz resolution)
+    spectrum_step_s: float = 0.5       # one spectrum per station this often; 0 = no spectra
+    spectrum_max_hz: float = 500.0     # frequencies kept, |f| <= this
     orders: tuple[str, ...] = ("1xLP", "1xHP", "2xLP", "2xHP")   # offline tracking
     bode_orders: tuple[str, ...] = ("1xLP", "1xHP")              # panels in the blueprint
     campbell_lp_max_rpm: float = 8000.0
@@ -66,6 +69,12 @@ def parse_view_options(values: Mapping[str, Any] | None = None,
                                      low=8, high=10000, integer=True),
         "waveform_window_s": v.positive(prefix + "waveform_window_s", get("waveform_window_s"),
                                         "s"),
+        "spectrum_window_s": v.number(prefix + "spectrum_window_s", get("spectrum_window_s"),
+                                      low=0.01, high=60.0, unit="s"),
+        "spectrum_step_s": v.number(prefix + "spectrum_step_s", get("spectrum_step_s"),
+                                    low=0.0, high=3600.0, unit="s; 0 = no spectra"),
+        "spectrum_max_hz": v.number(prefix + "spectrum_max_hz", get("spectrum_max_hz"),
+                                    low=1.0, high=1e5, unit="Hz"),
         "orders": _orders(prefix + "orders", get("orders")),
         "bode_orders": _orders(prefix + "bode_orders", get("bode_orders")),
         "campbell_lp_max_rpm": v.number(prefix + "campbell_lp_max_rpm",

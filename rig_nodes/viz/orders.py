@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rig_nodes.analysis import OrderTrackResult, angle_from_keyphasor, track_orders
-from rig_nodes.analysis.orders import shafts_of, parse_orders
+from rig_nodes.analysis.orders import parse_order, parse_orders, shafts_of
 from rig_nodes.errors import RigError
 from rig_nodes.msgs import KeyphasorData, OrderTrackArrayData
 from rig_nodes.viz.streams import SampleRun
@@ -52,8 +52,9 @@ def series_from_messages(arrays: Iterable[OrderTrackArrayData]) -> list[OrderSer
     for arr in arrays:
         speeds = {}
         for tr in arr.tracks:
-            shaft = tr.order[-2:].lower()
-            speeds.setdefault(shaft, tr.speed_rpm)
+            shaft = _one_shaft(tr.order)
+            if shaft is not None:       # a combination's speed_rpm is LP's; take it from LP
+                speeds.setdefault(shaft, tr.speed_rpm)
         for tr in arr.tracks:
             c = cols.setdefault((tr.channel, tr.order), {
                 "unit": tr.unit, "t": [], "a": [], "p": [], "q": [], "lp": [], "hp": []})
@@ -72,6 +73,16 @@ def series_from_messages(arrays: Iterable[OrderTrackArrayData]) -> list[OrderSer
                                None if np.all(np.isnan(lp)) else lp,
                                None if np.all(np.isnan(hp)) else hp))
     return out
+
+
+def _one_shaft(name: str) -> str | None:
+    """The shaft of a one-shaft order name (``0.5xLP`` -> 'lp'); None for a combination or
+    a name that is not an order."""
+    try:
+        o = parse_order(name, "order")
+    except RigError:
+        return None
+    return None if o.is_combination else o.shaft
 
 
 def series_from_result(result: OrderTrackResult) -> list[OrderSeries]:

@@ -14,10 +14,12 @@ import numpy as np
 
 from rig_nodes.msgs import JointStateData
 from rig_nodes.viz import entities as ent
-from rig_nodes.viz.batches import (Batch, FlipY, PointBatch, ScalarBatch, SeriesStyle,
-                                   StripBatch, Timelines)
+from rig_nodes.viz.batches import (BarBatch, Batch, CloudBatch, FlipY, PointBatch, ScalarBatch,
+                                   SeriesStyle, StripBatch, Timelines)
 from rig_nodes.viz.options import ViewOptions, orbit_geometry, stride
 from rig_nodes.viz.orders import RPM_PER_RAD_S, OrderSeries
+from rig_nodes.viz.spectra import (SPEED_WAIT_S, WATERFALL_FLOOR, SpectrumBuilder,
+                                   SpeedHistory, log_colors)
 from rig_nodes.viz.streams import OrbitBuilder, SampleRun, kept
 
 SHAFT_SPEED_CHANNELS = {"lp": "lp_speed", "hp": "hp_speed"}
@@ -33,12 +35,24 @@ class RigLogger:
         self._styled: set[str] = set()
         self._orbits: dict[str, OrbitBuilder] = {}
         self._orbit_dt: float | None = None
+        self._spectra: dict[str, SpectrumBuilder] = {}
+        self._spectrum_dt: float | None = None
+        self._spectrum_rows: list[tuple[float, str, object]] = []   # waiting for a speed
+        self._spectrum_top: dict[str, float] = {}                   # largest radius so far
+        self._speeds = SpeedHistory()
+        self._probe_end = -float("inf")
 
     # -- sample streams ---------------------------------------------------------------------
     def probes(self, run: SampleRun) -> list[Batch]:
         out = self._waveforms(run, ent.probe)
         out += self._orbit_batches(run)
+        self._spectrum_push(run)
+        out += self._spectrum_release()
         return out
+
+    def finish(self) -> list[Batch]:
+        """End of the data (a whole bag): the spectrum rows still waiting for a speed."""
+        return self._spectrum_release(final=True)
 
     def forces(self, run: SampleRun) -> list[Batch]:
         return self._waveforms(run, ent.force)
@@ -49,7 +63,8 @@ class RigLogger:
         times = run.times[sl]
         rpm = {s: run.column(c)[sl] * RPM_PER_RAD_S
                for s, c in SHAFT_SPEED_CHANNELS.items() if c in run.channel_names}
-        return self._speed_batches(times, rpm)
+        self._speeds.add(times, rpm)
+        return self._speed_batches(times, rpm) + self._spectrum_release()
 
     def joint_states(self, states: Sequence[JointStateData]) -> list[Batch]:
         """Shaft speeds (r/min) from ``shafts`` JointState messages (one row per message)."""
@@ -58,7 +73,8 @@ class RigLogger:
         times = np.array([s.t for s in states])
         rpm = {name: np.array([s.velocity.get(name, np.nan) for s in states]) * RPM_PER_RAD_S
                for name in ent.SHAFT_NAMES if any(name in s.velocity for s in states)}
-        return self._speed_batches(times, rpm)
+        self._speeds.add(times, rpm)
+        return self._speed_batches(times, rpm) + self._spectrum_release()
 
     # -- order tracks -------------------------------------------------------------------------
     def order_series(self, series: Sequence[OrderSeries]) -> list[Batch]:
@@ -114,6 +130,62 @@ class RigLogger:
                 path = ent.orbit(station)
                 out += self._flip(path)
                 out.append(StripBatch(path, Timelines(e * run.dt), strips))
+        return out
+
+    def _spectrum_push(self, run: SampleRun) -> None:
+        o = self.options
+        if o.spectrum_step_s <= 0:
+            return
+        fs = 1.0 / run.dt
+        if self._spectrum_dt is None or abs(self._spectrum_dt - run.dt) > 1e-12 * run.dt:
+            self._spectra.clear()             # a new sample rate: new windows
+            self._spectrum_dt = run.dt
+        window = max(8, int(round(o.spectrum_window_s * fs)))
+        step = max(1, int(round(o.spectrum_step_s * fs)))
+        for station, cx, cy in ent.stations(run.channel_names):
+            builder = self._spectra.get(station)
+            if builder is None:
+                builder = self._spectra[station] = SpectrumBuilder(
+                    window, step, fs, min(o.spectrum_max_hz, 0.5 * fs))
+            xy = run.samples[:, [run.channel_names.index(cx), run.channel_names.index(cy)]]
+            for e, spec in builder.push(run.first_index, xy):
+                centre = (e + 0.5 - 0.5 * window) * run.dt
+                self._spectrum_rows.append((centre, station, spec))
+        self._probe_end = max(self._probe_end, run.end_index * run.dt)
+
+    def _spectrum_release(self, final: bool = False) -> list[Batch]:
+        """Rows whose time the speed history covers (or that waited too long) as batches."""
+        if not self._spectrum_rows:
+            return []
+        ready, waiting = [], []
+        for row in self._spectrum_rows:
+            t = row[0]
+            if final or t <= self._speeds.end or t < self._probe_end - SPEED_WAIT_S:
+                ready.append(row)
+            else:
+                waiting.append(row)
+        self._spectrum_rows = waiting
+        out: list[Batch] = []
+        for t, station, spec in sorted(ready, key=lambda r: (r[1], r[0])):
+            lp, hp = self._speeds.at(t)
+            tl = Timelines(np.array([t]), _rpm_timeline(np.array([lp])),
+                           _rpm_timeline(np.array([hp])))
+            amp = 2.0 * spec.amplitude_0pk                    # pk-pk
+            out.append(BarBatch(ent.spectrum(station, "full"), tl, amp[None, :], spec.freqs_hz))
+            top = max(self._spectrum_top.get(station, 0.0), float(amp.max(initial=0.0)))
+            self._spectrum_top[station] = top
+            keep = amp >= WATERFALL_FLOOR * top
+            if top > 0 and keep.any():
+                y = lp / 60.0 if np.isfinite(lp) else t
+                pos = np.column_stack([spec.freqs_hz[keep], np.full(int(keep.sum()), y)])
+                path = ent.spectrum(station, "waterfall")
+                out += self._flip(path)
+                out.append(CloudBatch(path, tl, pos, log_colors(amp[keep], top),
+                                      np.array([len(pos)]), radius=0.4))
+        if waiting:
+            self._speeds.forget_before(min(r[0] for r in waiting) - 1.0)
+        else:
+            self._speeds.forget_before(self._speeds.end - 1.0)
         return out
 
     def _speed_batches(self, times: np.ndarray, rpm: dict[str, np.ndarray]) -> list[Batch]:

@@ -18,8 +18,8 @@ import rerun as rr
 
 from rig_nodes.errors import RigError
 from rig_nodes.viz import entities as ent
-from rig_nodes.viz.batches import (Batch, FlipY, PointBatch, ScalarBatch, SeriesStyle,
-                                   StripBatch, Timelines)
+from rig_nodes.viz.batches import (BarBatch, Batch, CloudBatch, FlipY, PointBatch,
+                                   ScalarBatch, SeriesStyle, StripBatch, Timelines)
 
 APPLICATION_ID = "rig"
 MODES = ("save", "spawn", "serve")
@@ -72,6 +72,12 @@ def time_columns(tl: Timelines) -> list:
     return cols
 
 
+def _row(tl: Timelines, i: int) -> Timelines:
+    def pick(a):
+        return None if a is None else a[i:i + 1]
+    return Timelines(tl.sim_time_s[i:i + 1], pick(tl.lp_rpm), pick(tl.hp_rpm))
+
+
 class RerunSink:
     """Sends batches to one recording; counts rows per entity as it goes."""
 
@@ -91,7 +97,21 @@ class RerunSink:
             n = len(b.timelines)
             if n == 0:
                 continue
-            if isinstance(b, ScalarBatch):
+            if isinstance(b, BarBatch):
+                # a bar chart is one tensor per row: one call per row (2 per second)
+                for i in range(n):
+                    self.rec.send_columns(b.path, indexes=time_columns(_row(b.timelines, i)),
+                                          columns=rr.BarChart.columns(
+                                              values=np.asarray(b.values[i], np.float32),
+                                              abscissa=np.asarray(b.abscissa, float)))
+                self.rows[b.path] = self.rows.get(b.path, 0) + n
+                continue
+            if isinstance(b, CloudBatch):
+                columns = rr.Points2D.columns(
+                    positions=b.positions, colors=b.colors,
+                    radii=np.full(len(b.positions), b.radius, np.float32)).partition(
+                    np.asarray(b.lengths, np.int32))
+            elif isinstance(b, ScalarBatch):
                 columns = rr.Scalars.columns(scalars=np.asarray(b.values, float))
             elif isinstance(b, StripBatch):
                 columns = rr.LineStrips2D.columns(strips=list(b.strips)).partition(

@@ -151,7 +151,7 @@ def test_blueprint_has_panels_for_every_channel_and_order(system, scene):
     tabs = bp.root_container
     names = [t.name for t in tabs.contents]
     assert names == ["Overview", "Probes", "Orbits", "Shafts & forces", "Bode 1xLP",
-                     "Bode 1xHP", "Campbell: frequency [c/min] vs LP speed [r/min]",
+                     "Bode 1xHP", "Spectra", "Campbell: frequency [c/min] vs LP speed [r/min]",
                      "Mode shapes"]
     views = list(_views(tabs))
     contents = {p for v in views for p in (v.contents if isinstance(v.contents, list) else [])}
@@ -164,6 +164,8 @@ def test_blueprint_has_panels_for_every_channel_and_order(system, scene):
         assert ent.force(c) in contents
     assert {ent.orbit(s) for s in ("D1", "D2", "D3", "D4")} <= contents
     assert {ent.shaft("lp"), ent.shaft("hp")} <= contents
+    assert {ent.spectrum(s, k) for s in ("D1", "D2", "D3", "D4")
+            for k in ("full", "waterfall")} <= contents
     mode_views = [v for v in views if str(v.origin).startswith("model/modes")]
     assert [str(v.origin) for v in mode_views] == ["model/modes/1", "model/modes/2",
                                                    "model/modes/3"]
