@@ -145,13 +145,17 @@ def plot_order_map(result: OrderTrackResult, path, channel: Any = 0, *,
     vmax = float(np.nanmax(amp)) if amp.size else 1.0
     sc = None
     t = _thin(len(result.times))
+    same = _coincident_labels(result)
     for k, o in enumerate(result.orders):
         sc = ax_f.scatter(result.times[t], freq[t, k], c=amp[t, k], s=3, cmap="viridis",
                           vmin=0.0, vmax=vmax if vmax > 0 else 1.0)
-        ax_f.annotate(o.name, (result.times[-1], freq[-1, k]), fontsize=8,
-                      xytext=(3, 0), textcoords="offset points", va="center") \
-            if len(result.times) else None
-        ax_a.plot(result.times, amp[:, k], label=o.name)
+        if len(result.times) and not same[k]:     # one label per line: the order and its
+            also = [x.name for j, x in enumerate(result.orders)   # coinciding ones
+                    if same[j] == f" (= {o.name})"]
+            ax_f.annotate(" = ".join([o.name] + also), (result.times[-1], freq[-1, k]),
+                          fontsize=8, xytext=(3, 0), textcoords="offset points", va="center")
+        ax_a.plot(result.times, amp[:, k], label=o.name + same[k],
+                  ls="--" if same[k] else "-")
     close = (result.quality[:, :, c] & Quality.ORDERS_TOO_CLOSE).any(axis=1)
     _shade(ax_f, result.times, close, "tab:red", "orders too close")
     _shade(ax_a, result.times, close, "tab:red", None)
@@ -166,6 +170,20 @@ def plot_order_map(result: OrderTrackResult, path, channel: Any = 0, *,
         ax.grid(True, alpha=0.3)
     _save(fig, path)
     return fig
+
+
+def _coincident_labels(result: OrderTrackResult) -> list[str]:
+    """' (= 0.5xLP)' for an order taken from another one for most of the run (coincidence.py):
+    one line, drawn twice, named so."""
+    cw = result.coincident_with
+    out = [""] * len(result.orders)
+    if cw is None or not len(cw):
+        return out
+    for k in range(len(result.orders)):
+        rep = cw[:, k]
+        if (rep >= 0).mean() > 0.5:
+            out[k] = f" (= {result.orders[int(np.bincount(rep[rep >= 0]).argmax())].name})"
+    return out
 
 
 def _shade(ax, times: np.ndarray, mask: np.ndarray, color: str, label: str | None) -> None:

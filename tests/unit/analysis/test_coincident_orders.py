@@ -76,10 +76,14 @@ def check_tracked_once(res, truth, label):
     assert (res.coincident_with[:, names.index("2xHP")] == -1).all()
 
 
-def test_coinciding_orders_are_tracked_once_offline():
+def test_coinciding_orders_are_tracked_once_offline(tmp_path):
     t, sig, ang, truth = run_at_fixed_ratio()
     res = track_orders(sig, ang, FS, ORDERS)
     check_tracked_once(res, truth, "offline")
+    # the order map labels each line once, with all its names
+    fig = res.plot_order_map(tmp_path / "order_map.png")
+    assert [x.get_text() for x in fig.axes[0].texts] == [
+        "0.5xLP = 1xHP-1xLP", "1xLP", "1xHP = 1.5xLP", "2xLP+1xHP = 3.5xLP", "2xHP"]
     # offline, the whole run coincides: every estimate of the alias comes from its line
     entry = next(e for e in res.coincidences() if e["orders"] == ["0.5xLP", "1xHP-1xLP"])
     assert entry["fraction_of_estimates"] == 1.0 and entry["tracked_as"] == "0.5xLP"
