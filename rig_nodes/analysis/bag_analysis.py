@@ -64,7 +64,11 @@ CONVENTIONS = {
     "math_phase_deg": "phi of A cos(n Psi + phi), degrees in (-180, 180]",
     "phase_lag_deg": "Bently phase lag (-phi) mod 360, degrees in [0, 360): shaft angle from "
                      "the keyphasor mark to the next positive peak",
-    "speed_rpm": "r/min of the shaft the order belongs to (1xLP: LP, 1xHP: HP)",
+    "speed_rpm": "r/min of the shaft the order belongs to (1xLP: LP, 1xHP: HP; a combination "
+                 "of both shafts: LP)",
+    "orders": "n xSHAFT (n rational) or a xLP + b xHP (integers); n Psi of an order is its "
+              "carrier sign(f) (a Psi_LP + b Psi_HP), f = a Omega_LP + b Omega_HP: the phase is "
+              "that of a forward-turning carrier, frequency_hz = |f| (docs/orders_and_spectra.md)",
     "shaft_angle": "Psi = integral of the shaft speed, 0 at the keyphasor mark",
     "separation_margin_pct": "API 684: (N_min - Nc)/N_min below, (Nc - N_mcs)/N_mcs above "
                              "the operating range; negative inside it",

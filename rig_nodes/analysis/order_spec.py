@@ -190,7 +190,8 @@ def _parse_text(spec: str, where: str) -> Order:
         raise RigError(f"{where} = {spec[:MAX_SPEC_CHARS]!r}...: longer than "
                        f"{MAX_SPEC_CHARS} characters; must be {ALLOWED}")
     text = re.sub(r"\s+", "", spec)
-    terms, pos = [], 0
+    terms: list[re.Match[str]] = []
+    pos = 0
     while pos < len(text):
         m = _TERM.match(text, pos)
         if not m or (terms and not m.group(1)):

@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from rig_nodes.analysis.spectrum import full_spectrum
+from rig_nodes.analysis.spectrum import FullSpectrum, full_spectrum
 
 WATERFALL_FLOOR = 1e-2         # bins below this fraction of the station's largest: not drawn
 WATERFALL_DECADES = 2.0        # colour scale: the floor to the largest
@@ -52,7 +52,7 @@ class SpectrumBuilder:
         self._history = np.zeros((0, 2))
         self._history_end: int | None = None
 
-    def push(self, first_index: int, xy: np.ndarray) -> list[tuple[int, object]]:
+    def push(self, first_index: int, xy: np.ndarray) -> list[tuple[int, FullSpectrum]]:
         """Feed samples ``first_index ...``; returns (last sample e, FullSpectrum) per window."""
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
         if self._history_end == first_index and len(self._history):
@@ -62,7 +62,7 @@ class SpectrumBuilder:
             data, start = xy, first_index
         end = first_index + len(xy)
         k0 = -(-(first_index + 1) // self.step)
-        out = []
+        out: list[tuple[int, FullSpectrum]] = []
         for e in range(k0 * self.step - 1, end, self.step):
             lo = e - self.window + 1
             if lo < start:
@@ -100,7 +100,8 @@ class SpeedHistory:
     def at(self, t: float) -> tuple[float, float]:
         if not len(self.t) or t < self.t[0] - 1.0 or t > self.t[-1] + 1.0:
             return math.nan, math.nan
-        return tuple(float(np.interp(t, self.t, self.rpm[s])) for s in ("lp", "hp"))
+        return (float(np.interp(t, self.t, self.rpm["lp"])),
+                float(np.interp(t, self.t, self.rpm["hp"])))
 
     def forget_before(self, t: float) -> None:
         keep = self.t >= t
