@@ -6,7 +6,7 @@
 /**:
   ros__parameters:
     use_sim_time: true             # node clock on /clock; estimate stamps are the data's own anyway
-    orders: ["1xLP", "1xHP", "2xLP", "2xHP"]
+    orders: ["1xLP", "1xHP", "2xLP", "2xHP"]   # at most 16: n xLP / n xHP (n rational: 0.5xLP, 1/3xHP) or a xLP +/- b xHP (1xHP-1xLP); docs/orders_and_spectra.md
     bandwidth_hz: 0.0              # tracking bandwidth, Hz (0 = automatic: sqrt of the top order's sweep rate)
     sweep_rate_rpm_per_s: 150.0    # fastest shaft ramp expected, r/min/s (the default run-up: HP at 150)
     lag_s: -1.0                    # look-ahead of the estimates, s (-1 = one settling time 1/B; 0 = causal filter)

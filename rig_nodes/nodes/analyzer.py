@@ -72,7 +72,8 @@ FINAL_ACK_S = 2.0          # at a stop: how long the last estimates may take to 
 WARN_HOLD_S = 10.0         # diagnostics stay WARN this long (wall) after a loss or reject
 # name: (default, meaning); validated in `parse_params`
 PARAMS = {
-    "orders": (["1xLP", "1xHP", "2xLP", "2xHP"], "orders to track"),
+    "orders": (["1xLP", "1xHP", "2xLP", "2xHP"], "orders to track (order_spec.py: n xLP, "
+               "n xHP with n rational, a xLP +/- b xHP; at most 16)"),
     "bandwidth_hz": (0.0, "tracking bandwidth, Hz; 0 = automatic from sweep_rate_rpm_per_s"),
     "sweep_rate_rpm_per_s": (150.0, "fastest shaft ramp expected, r/min/s (automatic "
                                     "bandwidth: sqrt of the top order's sweep rate)"),
