@@ -115,3 +115,32 @@ def test_bad_order_lists_are_refused(orders, message):
     from rig_nodes.errors import RigError
     with pytest.raises(RigError, match=message):
         parse_orders(orders)
+
+
+def test_a_combination_whose_frequency_changes_sign():
+    """LP 20 -> 60 Hz, HP/LP 2.6 -> 1.5: 2xLP-1xHP runs from -12 Hz through 0 (t = 4.36 s)
+    to +30 Hz.  Its line Re(A e^{i(2 Psi_LP - Psi_HP)}) is conj(A) against the forward
+    carrier while f < 0 and A once f > 0; around f = 0 it is not estimated (0, LOW_SNR)."""
+    duration = 8.0
+    t = np.arange(int(duration * FS)) / FS
+    a, b = 20.0, 40.0 / duration
+    c, d = 2.6, -1.1 / duration
+    lp = sy.ramp_angle(t, 20, 60, duration)
+    hp = 2 * math.pi * (a * c * t + (a * d + b * c) * t ** 2 / 2 + b * d * t ** 3 / 3)
+    amp, a_lp = 4.0 * np.exp(0.8j), 5.0 * np.exp(-0.4j)
+    rng = np.random.default_rng(9)
+    sig = (np.real(amp * np.exp(1j * (2 * lp - hp))) + np.real(a_lp * np.exp(1j * lp))
+           + NOISE * rng.standard_normal(len(t)))
+    res = track_orders(sig, {"lp": lp, "hp": hp}, FS, ["2xLP-1xHP", "1xLP"])
+    f = res.signed_frequency_hz[:, 0]
+    assert f[0] < -10.0 and f[-1] > 25.0 and (res.order_frequency_hz[:, 0] >= 0).all()
+    ok = res.quality[:, 0, 0] == 0
+    for side, want in ((f < 0, np.conj(amp)), (f > 0, amp)):
+        sel = ok & side
+        err = np.abs(res.amplitude[sel, 0, 0] / want - 1.0)
+        print(f"2xLP-1xHP {'backward' if want != amp else 'forward'} side: {sel.sum()} "
+              f"estimates, max error {100 * err.max():.3f} %")
+        assert sel.sum() > 100 and err.max() < 0.01
+    still = np.abs(f) < 0.5 * res.bandwidth_hz
+    assert still.any() and (res.amplitude[still, 0, 0] == 0).all()
+    assert (res.quality[still, 0, 0] & 2).all()                  # LOW_SNR
