@@ -101,3 +101,23 @@ def test_spectra_can_be_switched_off_and_options_are_bounded():
     from rig_nodes.errors import ConfigError
     with pytest.raises(ConfigError, match="spectrum_window_s = 100"):
         parse_view_options({"spectrum_window_s": 100})
+
+
+def test_bode_tabs_for_fractional_and_combination_orders():
+    """Order names with '/' and '+' are escaped entity-path parts: the blueprint's panels
+    and the logger's rows name the same entities."""
+    from rig_nodes.viz.blueprint import RigLayout, default_blueprint
+    from rig_nodes.viz.orders import OrderSeries
+    opts = parse_view_options({"bode_orders": ["1/3xHP", "2xLP+1xHP"],
+                               "orders": ["1xHP-1xLP", "1/3xHP", "2xLP+1xHP"]})
+    assert opts.bode_orders == ("1/3xHP", "2xLP+1xHP")
+    layout = RigLayout(("S1_x", "S1_y"), (), opts.bode_orders)
+    bp = default_blueprint(layout, None, opts)
+    names = [t.name for t in bp.root_container.contents]
+    assert "Bode 1/3xHP" in names and "Bode 2xLP+1xHP" in names and "Spectra" in names
+    series = [OrderSeries("S1_x", "2xLP+1xHP", "um", np.array([0.0, 0.1]),
+                          np.array([1.0, 1.1]), np.array([10.0, 11.0]),
+                          np.zeros(2, np.uint8))]
+    paths = {b.path for b in RigLogger(opts).order_series(series)}
+    assert ent.order("S1_x", "2xLP+1xHP", "amplitude_pkpk") in paths
+    assert ent.order("S1_x", "1/3xHP", "polar") == "orders/S1_x/1\\/3xHP/polar"   # escaped
