@@ -110,7 +110,8 @@ class BagAnalysis:
     def to_dict(self) -> dict[str, Any]:
         rec, res = self.record, self.result
         peak = {}
-        for cv in bode_curves(res):
+        # every tracked order (a fault's 2x, sub-harmonics, combination lines), not only 1x
+        for cv in bode_curves(res, orders=list(res.orders)):
             key = f"{cv.order.name} {cv.channel}"
             good = cv.quality == 0
             amp = cv.amplitude_0pk[good] if good.any() else np.zeros(1)

@@ -90,4 +90,6 @@ def test_coinciding_orders_and_the_spectrum_in_the_json(runup_bag, tmp_path):
         assert {"1xLP", "1xHP"} & set(top["orders"]), (station, top)
         assert top["amplitude_pkpk_um"] == pytest.approx(2 * top["amplitude_0pk_um"])
     assert {f"waterfall_{s}.png" for s in spec["stations"]} <= set(d["files"].values())
+    # the peak response of every tracked order, not only the 1x ones
+    assert {k.split()[0] for k in d["peak_response"]} == set(d["tracking"]["orders"])
     assert all((out / f"waterfall_{s}.png").stat().st_size > 10_000 for s in spec["stations"])
