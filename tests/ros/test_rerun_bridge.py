@@ -168,6 +168,9 @@ def test_reliable_bridge_gets_every_block_of_a_batch_run(spawn, tmp_path):
     assert counts["received"]["probes"] == 100
     rows = check_rows(path, counts)
     assert rows["probes/D2_x"] == 100 * BLOCK // 4
+    # full spectra and waterfall rows: 1 s windows every 0.5 s of the 5 s, per station
+    for station in ("D1", "D2", "D3", "D4"):
+        assert rows[f"spectra/{station}/full"] == rows[f"spectra/{station}/waterfall"] == 9
 
 
 @pytest.mark.parametrize("param, text", [
