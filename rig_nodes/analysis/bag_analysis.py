@@ -319,6 +319,10 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
     if spectrum:
         analysis.waterfalls = record_waterfalls(record, result.orders,
                                                 window_s=spectrum_window_s)
+        if not analysis.waterfalls:
+            analysis.warnings.append(
+                f"no full spectrum: no x/y probe station, or no segment as long as the "
+                f"spectrum window ({spectrum_window_s or 1.0:g} s)")
     if output_dir is not None:
         analysis.write(output_dir, plots=plots)
     return analysis
