@@ -40,7 +40,7 @@ def rig(*args, timeout=300):
                           timeout=timeout)
 
 
-@pytest.mark.parametrize("order, says", [
+BAD_ORDERS = [
     ("0.333xLP", "orders[1] = '0.333xLP': denominator 1000 above 16 (write 1/3"),
     ("65xHP", "orders[1] = '65xHP': numerator 65 above 64"),
     ("1.5xLP+1xHP", "coefficient 1.5 of a combination must be an integer"),
@@ -49,15 +49,33 @@ def rig(*args, timeout=300):
     ("1xQP", "unknown shaft 'QP'"),
     ("1xLP-1xHP", "order 1xLP-1xHP is the line of 1xHP-1xLP"),
     ("3/0xLP", "division by zero"),
-])
-def test_bad_orders_are_one_line_and_exit_2(runup_bag, tmp_path, order, says):
-    p = rig("analyze", runup_bag, "-o", tmp_path / "rep", "--orders", "1xHP-1xLP", order)
-    assert p.returncode == 2, p.stderr
-    lines = p.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
+]
+
+
+def check_one_line(stderr: str, says: str) -> None:
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in stderr, stderr
     assert lines[0].startswith("rig analyze: error: ") and says in lines[0], lines[0]
     assert "must be" in lines[0] or "each order once" in lines[0]
-    assert not (tmp_path / "rep").exists()          # refused before any work
+
+
+@pytest.mark.parametrize("order, says", BAD_ORDERS[:2])
+def test_bad_orders_are_one_line_and_exit_2(runup_bag, tmp_path, order, says):
+    """As a process: exit 2, one line, no report written (refused before any work)."""
+    p = rig("analyze", runup_bag, "-o", tmp_path / "rep", "--orders", "1xHP-1xLP", order)
+    assert p.returncode == 2, p.stderr
+    check_one_line(p.stderr, says)
+    assert not (tmp_path / "rep").exists()
+
+
+@pytest.mark.parametrize("order, says", BAD_ORDERS)
+def test_the_bad_order_corpus_in_process(runup_bag, tmp_path, capsys, order, says):
+    """The whole corpus through the same entry point in this process (fast)."""
+    from rig_nodes.cli import main
+    assert main(["analyze", str(runup_bag), "-o", str(tmp_path / "rep"), "--orders",
+                 "1xHP-1xLP", order]) == 2
+    check_one_line(capsys.readouterr().err, says)
+    assert not (tmp_path / "rep").exists()
 
 
 def test_too_many_orders_and_a_bad_spectrum_window_are_refused(runup_bag, tmp_path):
