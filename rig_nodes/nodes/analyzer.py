@@ -72,7 +72,8 @@ FINAL_ACK_S = 2.0          # at a stop: how long the last estimates may take to 
 WARN_HOLD_S = 10.0         # diagnostics stay WARN this long (wall) after a loss or reject
 # name: (default, meaning); validated in `parse_params`
 PARAMS = {
-    "orders": (["1xLP", "1xHP", "2xLP", "2xHP"], "orders to track"),
+    "orders": (["1xLP", "1xHP", "2xLP", "2xHP"], "orders to track (order_spec.py: n xLP, "
+               "n xHP with n rational, a xLP +/- b xHP; at most 16)"),
     "bandwidth_hz": (0.0, "tracking bandwidth, Hz; 0 = automatic from sweep_rate_rpm_per_s"),
     "sweep_rate_rpm_per_s": (150.0, "fastest shaft ramp expected, r/min/s (automatic "
                                     "bandwidth: sqrt of the top order's sweep rate)"),
@@ -102,7 +103,7 @@ class AnalyzerParams:
     @property
     def sweep_rate_hz_per_s(self) -> float:
         """Sweep rate of the highest tracked order line, Hz/s."""
-        top = max(o.harmonic for o in self.orders)
+        top = max(o.max_multiple for o in self.orders)
         return top * self.sweep_rate_rpm_per_s / 60.0
 
 
@@ -269,7 +270,7 @@ class Analyzer(Node):
         self.tracker = StreamingOrderTracker(
             names, 1.0 / period, p.orders, p.bandwidth_hz, p.lag_s, unit=unit,
             output_rate_hz=p.output_rate_hz,
-            max_order_hz=max(o.harmonic for o in p.orders) * p.max_shaft_rpm / 60.0,
+            max_order_hz=max(o.max_multiple for o in p.orders) * p.max_shaft_rpm / 60.0,
             sweep_rate_hz_per_s=p.sweep_rate_hz_per_s, low_snr_phase_deg=p.low_snr_phase_deg)
         self.encoder = OrderTrackArrayEncoder(self.get_name(), [o.name for o in p.orders],
                                               names, unit)
