@@ -52,6 +52,11 @@ class Operators:
         return a
 
 
+# Longest residual series (basis.residual_series): the speed offset is at most 2 rebase
+# tolerances, tiny next to the truncated modes' distance, so a few terms suffice.
+MAX_SERIES_TERMS = 12
+
+
 @dataclass
 class ModalBasis:
     omega_lp: float
@@ -68,6 +73,11 @@ class ModalBasis:
     trunc_out: np.ndarray    # (n_out, t, 2) output × participation of F̂ per rotor
 
     def __post_init__(self):
+        # One memory layout (C order) whether computed here or read from the cache, so
+        # BLAS and the kernel take the same path and the samples are bit-identical.
+        for name in ("lam", "dlam", "right", "left", "weight", "g_plus", "g_minus", "c_out",
+                     "trunc_lam", "trunc_out"):
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)))
         # (2k, n_out) real: outputs = [Re η, Im η] @ output_gain = Re(c_out η)
         self.output_gain = np.ascontiguousarray(np.vstack([self.c_out.real.T,
                                                            -self.c_out.imag.T]))
@@ -80,6 +90,43 @@ class ModalBasis:
             for r, omega in enumerate((omega_lp, omega_hp)):
                 out[r] = self.trunc_out[:, :, r] @ (1.0 / (1j * omega - self.trunc_lam))
         return out
+
+    def residual_series(self, reach: float) -> tuple[np.ndarray, int]:
+        """The residual as a power series in δ = Ω − Ω_basis for |δ| <= reach, per rotor:
+
+            R_r(Ω_r,b + δ) = Σ_m c_{r,m} δ^m,  c_{r,m} = (−i)^m Σ_t T_t / z_t^{m+1},
+            z_t = iΩ_r,b − λ_t,
+
+        (1/(z + iδ) expanded in iδ/z). With ρ = reach / min|z_t| the terms after the
+        first M are bounded by ρ^M / (1 − ρ) times Σ_t |T_t| / |z_t|, the residual's own
+        scale; M is the smallest with that below 1e-13, at most MAX_SERIES_TERMS
+        (else M = 0: the kernel sums over the truncated modes exactly, as it always does
+        beyond reach). Returns (coefficients (2, M, n_out) complex, M).
+        """
+        key = float(reach)
+        series: dict = self.__dict__.setdefault("_series", {})
+        if key in series:
+            return series[key]
+        n_out = self.c_out.shape[0]
+        terms = 0
+        if len(self.trunc_lam):
+            z = 1j * self.speeds[:, None] - self.trunc_lam[None, :]          # (2, t)
+            rho = reach / float(np.abs(z).min())
+            if rho < 0.5:
+                terms = 1
+                while rho ** terms / (1 - rho) > 1e-13 and terms <= MAX_SERIES_TERMS:
+                    terms += 1
+                if terms > MAX_SERIES_TERMS:
+                    terms = 0
+        coef = np.zeros((2, max(terms, 1), n_out), dtype=complex)
+        for r in range(2 if terms else 0):
+            inv = 1.0 / z[r]
+            power = inv.copy()
+            for m in range(terms):
+                coef[r, m] = (-1j) ** m * (self.trunc_out[:, :, r] @ power)
+                power = power * inv
+        series[key] = (coef, terms)
+        return coef, terms
 
     def modal_state(self, x: np.ndarray) -> np.ndarray:
         """Kept modal coordinates of a physical state."""

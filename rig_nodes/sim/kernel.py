@@ -44,7 +44,7 @@ def _coeff(lam, omega, dt, sign):
 @njit(cache=True)
 def advance(n, dt, step0, refresh, tol, eta, lam0, dlam, g_plus, g_minus, trunc_lam,
             trunc_out, basis_omega, coef_omega, omega, psi, setpoint, tau, amax, out, shaft,
-            modal_history, next_turn, events, n_events):
+            modal_history, next_turn, events, n_events, res_coef, n_terms, res_reach):
     """Run up to n samples; returns how many were done (< n when a rebase is due).
 
     eta (k,) complex, omega, psi, coef_omega (2,) are modified in place
@@ -55,6 +55,9 @@ def advance(n, dt, step0, refresh, tol, eta, lam0, dlam, g_plus, g_minus, trunc_
     events: the time (from the global step, linear within it) at which Ψ crosses a
     multiple of 2π (next_turn[r], advanced in place) is appended to
     events[r, n_events[r]] (the caller gives room for every possible crossing).
+    res_coef (2, >= n_terms, n_out): the residual's series in the speed offset from the
+    basis, used when that offset is within res_reach (else the exact sum over the
+    truncated modes, as with n_terms = 0).
     """
     k_modes = lam0.shape[0]
     n_out = out.shape[1]
@@ -62,6 +65,7 @@ def advance(n, dt, step0, refresh, tol, eta, lam0, dlam, g_plus, g_minus, trunc_
     lam = lam0.copy()
     mr = np.empty(k_modes)
     mi = np.empty(k_modes)
+    el = np.empty(k_modes, np.complex128)
     # input gains per rotor: Re/Im parts of c⁺g⁺ w + c⁻g⁻ w̄ as real MACs on (Re w, Im w)
     a_re = np.zeros((2, k_modes))
     b_re = np.zeros((2, k_modes))
@@ -81,9 +85,12 @@ def advance(n, dt, step0, refresh, tol, eta, lam0, dlam, g_plus, g_minus, trunc_
     w_im = np.zeros(2)
     wdot = np.zeros(2)
     done = n
+    # samples until the next refresh (a countdown: no integer division per sample)
+    until = (refresh - step0 % refresh) % refresh
     for k in range(n):
         step = step0 + k
-        at_refresh = step % refresh == 0
+        at_refresh = until == 0
+        until = refresh - 1 if at_refresh else until - 1
         if at_refresh:
             stop = False
             for r in range(2):
@@ -101,25 +108,44 @@ def advance(n, dt, step0, refresh, tol, eta, lam0, dlam, g_plus, g_minus, trunc_
                 lam[j] = lam0[j] + dlam[0, j] * (coef_omega[0] - basis_omega[0]) \
                     + dlam[1, j] * (coef_omega[1] - basis_omega[1])
                 m = np.exp(lam[j] * dt)
+                el[j] = m
                 mr[j] = m.real
                 mi[j] = m.imag
             for r in range(2):
                 wr = coef_omega[r]
+                # e^{±iΩΔt} once per rotor, e^{λΔt} once per mode (see _coeff)
+                ep = complex(math.cos(wr * dt), math.sin(wr * dt))
+                em = ep.conjugate()
                 for j in range(k_modes):
-                    dp = _coeff(lam[j], wr, dt, 1.0) * g_plus[r, j]
-                    dm = _coeff(lam[j], wr, dt, -1.0) * g_minus[r, j]
+                    zp = 1j * wr - lam[j]
+                    zm = -1j * wr - lam[j]
+                    cp = dt * el[j] if abs(zp) * dt < 1e-9 else (ep - el[j]) / zp
+                    cm = dt * el[j] if abs(zm) * dt < 1e-9 else (em - el[j]) / zm
+                    dp = cp * g_plus[r, j]
+                    dm = cm * g_minus[r, j]
                     a_re[r, j] = dp.real + dm.real
                     b_re[r, j] = dm.imag - dp.imag
                     a_im[r, j] = dp.imag + dm.imag
                     b_im[r, j] = dp.real - dm.real
-                for t in range(n_trunc):
-                    inv_t[t] = 1.0 / (1j * wr - trunc_lam[t])
-                for o in range(n_out):
-                    acc = 0j
+                delta = wr - basis_omega[r]
+                if n_terms > 0 and abs(delta) <= res_reach:
+                    # the truncated modes' residual as its Taylor series about the basis
+                    # speed (coefficients and truncation bound: ModalBasis.residual_series)
+                    for o in range(n_out):
+                        acc = res_coef[r, n_terms - 1, o]
+                        for mm in range(n_terms - 2, -1, -1):
+                            acc = acc * delta + res_coef[r, mm, o]
+                        res_re[r, o] = acc.real
+                        res_im[r, o] = acc.imag
+                else:
                     for t in range(n_trunc):
-                        acc += trunc_out[o, t, r] * inv_t[t]
-                    res_re[r, o] = acc.real
-                    res_im[r, o] = acc.imag
+                        inv_t[t] = 1.0 / (1j * wr - trunc_lam[t])
+                    for o in range(n_out):
+                        acc = 0j
+                        for t in range(n_trunc):
+                            acc += trunc_out[o, t, r] * inv_t[t]
+                        res_re[r, o] = acc.real
+                        res_im[r, o] = acc.imag
                 ph_re[r] = math.cos(psi[r])
                 ph_im[r] = math.sin(psi[r])
         # drive law and forcing phasor at the current state
@@ -142,8 +168,9 @@ def advance(n, dt, step0, refresh, tol, eta, lam0, dlam, g_plus, g_minus, trunc_
         for o in range(n_out):
             out[k, o] = (res_re[0, o] * w0r - res_im[0, o] * w0i
                          + res_re[1, o] * w1r - res_im[1, o] * w1i)
-        modal_history[k, :k_modes] = er
-        modal_history[k, k_modes:] = ei
+        for j in range(k_modes):
+            modal_history[k, j] = er[j]
+            modal_history[k, k_modes + j] = ei[j]
         shaft[k, 0] = psi[0]
         shaft[k, 1] = omega[0]
         shaft[k, 2] = psi[1]

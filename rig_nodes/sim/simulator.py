@@ -16,10 +16,12 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.linalg.blas import dgemm
 
 from rig_nodes.errors import ConfigError, RigError
 from rig_nodes.model.system import RotorSystem
-from rig_nodes.sim.basis import ModalBasis, Operators, modal_basis
+from rig_nodes.sim.basis import ModalBasis, Operators
+from rig_nodes.sim.basis_cache import basis_table, lattice_speeds
 from rig_nodes.sim.config import MAX_ANGLE_PER_SAMPLE, SimConfig
 from rig_nodes.sim.kernel import advance
 from rig_nodes.sim.sensors import ProbeConditioning
@@ -72,10 +74,17 @@ class Simulator:
         self.tau = np.array(c.time_constant, dtype=float)
         self.amax = np.array(c.max_accel, dtype=float)
         self.tol = np.full(2, c.rebase_speed_step)
+        # Speed offsets from the basis the residual series covers: the refresh speeds stay
+        # within tol of the basis, plus what a call that starts after a rebase carries
+        # over (beyond it the kernel sums exactly).
+        self.residual_reach = 2.0 * c.rebase_speed_step
         self.coef_omega = self.omega.copy()
         self.rebases = 0
         self.operators = Operators(system, self.unbalances)
-        self.basis: ModalBasis = self._basis()
+        # Lattice of basis speeds while the rig moves (see _basis): half the tolerance.
+        self.lattice = 0.5 * c.rebase_speed_step
+        self.bases = basis_table(self.operators, c.modal_cutoff_hz, self.lattice)
+        self.basis: ModalBasis = self._basis(self.setpoint, held=True)
         self.eta = np.zeros(len(self.basis.lam), dtype=complex)
         self.probes = ProbeConditioning(
             [ch.name for ch in system.probe_channels],
@@ -129,10 +138,15 @@ class Simulator:
             sp[:] = self.setpoint
         else:
             sp = np.ascontiguousarray(setpoints, dtype=float)
-            if sp.shape != (n, 2) or not np.all(np.isfinite(sp)) or np.any(sp < 0):
+            if sp.shape != (n, 2):
                 raise ValueError("setpoints must be a finite, non-negative (n, 2) array in rad/s")
             if n:
-                self._check_speed(float(sp.max()))
+                # two passes: NaN fails `low >= 0`, +inf fails isfinite(high)
+                low, high = float(sp.min()), float(sp.max())
+                if not (low >= 0 and math.isfinite(high)):
+                    raise ValueError("setpoints must be a finite, non-negative (n, 2) array "
+                                     "in rad/s")
+                self._check_speed(high)
         if self.diverged:
             raise SimulationDiverged(self.diverged)
         out = np.empty((n, self.basis.c_out.shape[0]))
@@ -148,20 +162,25 @@ class Simulator:
             # Chunks that stay in cache; a chunk also ends where a rebase is due.
             todo = min(n - done, CHUNK)
             history = np.empty((todo, 2 * len(b.lam)))
+            res_coef, n_terms = b.residual_series(self.residual_reach)
             k = advance(todo, dt, self.step, c.refresh_samples, self.tol, self.eta, b.lam,
                         b.dlam, b.g_plus, b.g_minus, b.trunc_lam, b.trunc_out, b.speeds,
                         self.coef_omega, self.omega, self.psi, sp[done:], self.tau, self.amax,
                         out[done:], shaft[done:], history, self.next_turn, events,
-                        n_events)
-            # The kept modes' share of the outputs, Re(C η), as one matrix product.
-            out[done:done + k] += history[:k] @ b.output_gain
+                        n_events, res_coef, n_terms, self.residual_reach)
+            # The kept modes' share of the outputs, Re(C η), as one matrix product added in
+            # place (out += history @ gain as BLAS sees it transposed: no temporaries).
+            if k:
+                dgemm(1.0, b.output_gain.T, history[:k].T, beta=1.0,
+                      c=out[done:done + k].T, overwrite_c=1)
             if k == 0 and just_rebased:
                 raise RuntimeError("simulator: rebase did not take (speed tolerance too small)")
             done += k
             self.step += k
             just_rebased = k < todo
             if just_rebased:
-                self._rebase()
+                prev = sp[done - 1] if done else self.setpoint
+                self._rebase(sp[done], held=bool(np.all(sp[done] == prev)))
                 rebases += 1
         if setpoints is not None:
             self.setpoint[:] = sp[-1]
@@ -195,15 +214,27 @@ class Simulator:
                          f"are unstable: check the rotor config and the simulator parameters)")
         raise SimulationDiverged(self.diverged)
 
-    def _basis(self) -> ModalBasis:
-        # Centre the frozen gyroscopic matrix on the speeds ahead: up to one
-        # tolerance towards the setpoint. The speed error of the basis then
-        # swings ±tol around zero instead of 0..tol, halving the rebases for the
-        # same worst case and cancelling its mean. At constant speed it is exact.
-        reach = 0.9 * self.tol          # strictly inside the tolerance: no instant re-trigger
-        ahead = self.omega + np.clip(self.setpoint - self.omega, -reach, reach)
-        basis = modal_basis(self.operators, float(ahead[0]), float(ahead[1]),
-                            self.config.modal_cutoff_hz)
+    def _basis(self, target: np.ndarray, held: bool) -> ModalBasis:
+        """The basis for the speeds ahead: up to `reach` from the current speeds towards
+        the setpoint `target`, along the straight line (a speed law HP = r x LP stays on it).
+
+        Centring the frozen gyroscopic matrix on the speeds ahead makes the speed error of
+        the basis swing around zero instead of 0..tol. When the setpoint is held (the same
+        as at the previous sample) and within reach, the basis is the exact one at the
+        setpoint: steady running is then exact. Otherwise the speeds ahead are snapped to
+        the lattice (spacing tol/2, so the node is within tol/2 + reach < tol of the
+        current speeds: no instant re-trigger) whose exact bases are computed once per
+        config and cached (basis_cache): a run-up does no eigen-solve once its nodes are.
+        """
+        reach = 0.9 * (self.tol[0] - 0.5 * self.lattice)
+        gap = np.asarray(target, dtype=float) - self.omega
+        largest = float(np.abs(gap).max())
+        if held and largest <= reach:
+            speeds = (float(target[0]), float(target[1]))
+        else:
+            ahead = self.omega + gap * min(1.0, reach / largest) if largest else self.omega
+            speeds = lattice_speeds(ahead, self.lattice)
+        basis = self.bases.get(speeds)
         # Kept modes are sampled: above Nyquist their samples would be aliases.
         nyquist = 0.5 * self.config.sample_rate_hz
         top = float(np.abs(basis.lam).max(initial=0.0)) / (2 * math.pi)
@@ -215,8 +246,8 @@ class Simulator:
                 f"modal_cutoff_hz between 1 and {nyquist:g} Hz or raise the sample rate")
         return basis
 
-    def _rebase(self) -> None:
+    def _rebase(self, target: np.ndarray, held: bool) -> None:
         x = self.basis.physical_state(self.eta)
-        self.basis = self._basis()
+        self.basis = self._basis(target, held)
         self.eta = self.basis.modal_state(x).astype(complex)
         self.rebases += 1
