@@ -9,7 +9,9 @@
    (SIGINT: the recorder closes the bag whole);
 3. analyse the bag offline (zero-phase order tracking, Bode, critical speeds);
 4. compare with the model (Campbell forward crossings; Table 1) and write the
-   report folder: summary.md, result.json, PNGs, the bag's .rrd.
+   report folder: summary.md, result.json, PNGs;
+5. start a detached process that writes the bag's .rrd (run/background_rrd.py):
+   off the critical path, `<name>.rrd` appears when complete.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import math
 import os
 import re
 import signal
+import subprocess
 
 import numpy as np
 import sys
@@ -66,10 +69,11 @@ class RunResult:
     files: dict[str, Path] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
     partial: str | None = None       # why the run ended early (Ctrl-C), None: complete
+    rrd_writer_pid: int | None = None   # the background process writing `rrd` (appears whole)
 
     def to_dict(self) -> dict:
         return {"report_dir": str(self.report_dir), "bag": str(self.bag), "rrd": str(self.rrd),
-                "partial": self.partial,
+                "rrd_writer_pid": self.rrd_writer_pid, "partial": self.partial,
                 "critical_speeds": [c.to_dict() for c in self.comparisons],
                 "sim_time_s": self.sim_time_s, "wall_time_s": self.wall_time_s,
                 "real_time_factor": self.sim_time_s / max(self.wall_time_s, 1e-9),
@@ -298,31 +302,52 @@ class _Run:
 
 def _report(run: _Run) -> RunResult:
     from rig_nodes.analysis.bag_analysis import analyze_bag   # after the run: start-up
-    _say(f"analysing the bag and writing the Rerun recording ... "
-         f"({time.monotonic() - run.wall0:.1f} s)", run.stream)
-    # The .rrd conversion reads the bag on its own: do it on the other core.
-    with run.interrupts.held():
-        children = [(_in_child(_export, run.bag, run.rrd, run.system), f"writing {run.rrd}")]
+    _say(f"analysing the bag ... ({time.monotonic() - run.wall0:.1f} s)", run.stream)
+    children: list = []
     try:
         try:
             analysis = analyze_bag(run.bag, None, schedule=run.schedule)
         except RigError as exc:
             if run.partial is None:
                 raise
-            children[0][0].join()                 # the .rrd of what there is
-            return _unanalysed(run, str(exc))      # too little recorded to analyse
+            result = _unanalysed(run, str(exc))      # too little recorded to analyse
+            result.rrd_writer_pid = _start_rrd_writer(run).pid     # the .rrd of what there is
+            return result
         # The analysis plots are the slowest part of the report: draw them on the other
-        # core too, while this process does the model's side.
+        # core, while this process does the model's side.
         with run.interrupts.held():
             children.append((_in_child(analysis.write, run.report_dir / "analysis", True),
                              "writing the analysis report"))
-        return _compare_and_write(run, analysis, children)
+        result = _compare_and_write(run, analysis, children)
     except BaseException:
         for child, _ in children:     # interrupted or failed: no orphan left drawing
             if child.is_alive():
                 child.terminate()
             child.join()
         raise
+    writer = _start_rrd_writer(run)
+    result.rrd_writer_pid = writer.pid
+    if run.opts.viewer:
+        writer.wait()                 # asked for: the viewer needs the whole recording
+        _spawn_viewer(run.rrd, run.stream)
+    return result
+
+
+def _start_rrd_writer(run: _Run) -> subprocess.Popen:
+    """The bag's .rrd, written by a detached process (background_rrd) after the report:
+    converting the bag is never on the run's critical path. `<name>.rrd` appears when
+    it is complete; its log is rrd.log in the report folder."""
+    log = open(run.report_dir / "rrd.log", "w")         # noqa: SIM115 -- the child's
+    args = [sys.executable, "-m", "rig_nodes.run.background_rrd", str(run.bag), str(run.rrd),
+            run.opts.model]
+    if run.opts.rotor_config:
+        args.append(str(Path(run.opts.rotor_config).resolve()))
+    with log:
+        proc = subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT,
+                                stdin=subprocess.DEVNULL, start_new_session=True)
+    _say(f"writing the Rerun recording {run.rrd} in the background (pid {proc.pid}, log "
+         f"{run.report_dir / 'rrd.log'})", run.stream)
+    return proc
 
 
 def _unanalysed(run: _Run, why: str) -> RunResult:
@@ -368,14 +393,7 @@ def _compare_and_write(run: _Run, analysis, children) -> RunResult:
     (report_dir / "summary.md").write_text(summary_markdown(run_info, comparisons, predictions,
                                                            images))
     write_json(report_dir / "result.json", result.to_dict())
-    if run.opts.viewer:
-        _spawn_viewer(run.rrd, run.stream)
     return result
-
-
-def _export(bag: Path, rrd: Path, system) -> None:
-    from rig_nodes.viz.bag_export import export_bag
-    export_bag(bag, rrd, system=system)
 
 
 def _in_child(target, *args):

@@ -42,8 +42,9 @@ from rig_nodes.sim.basis import ModalBasis, Operators, modal_basis
 FORMAT_VERSION = 1
 DEFAULT_MAX_MB = 512.0
 SUBDIR = "sim-basis"
-# Bases kept in memory per table: a 60 s default run-up visits ~200 lattice nodes.
-MEMORY_ENTRIES = 4096
+# Bases kept in memory per table, bytes (least recently used out first): the default
+# run-up visits ~200 lattice nodes, 20 kB each for the lumped model, 280 kB for FE.
+MEMORY_BYTES = 128e6
 # New bases after which a table is written back (and at exit).
 FLUSH_EVERY = 256
 TABLE_SHARE = 0.25          # of the folder's bound, at most, for one table
@@ -151,6 +152,7 @@ class BasisTable:
         self.bases: OrderedDict[str, ModalBasis] = OrderedDict()
         self.new = 0                      # computed here, not yet on disk
         self.solves = 0                   # eigen-solves this table did
+        self.memory_bytes = 0
         self.lock = threading.Lock()
         root = cache_root()
         self.path = None if root is None else root / SUBDIR / f"{self.name}.npz"
@@ -167,14 +169,19 @@ class BasisTable:
         basis = modal_basis(self.ops, speeds[0], speeds[1], self.cutoff_hz)
         with self.lock:
             self.solves += 1
-            self.bases[key] = basis
-            while len(self.bases) > MEMORY_ENTRIES:
-                self.bases.popitem(last=False)
+            self._keep(key, basis)
             self.new += 1
             due = self.new >= FLUSH_EVERY
         if due:
             self.flush()
         return basis
+
+    def _keep(self, key: str, basis: ModalBasis) -> None:
+        self.bases[key] = basis
+        self.memory_bytes += _entry_bytes(basis)
+        while self.memory_bytes > MEMORY_BYTES and len(self.bases) > 1:
+            _, old = self.bases.popitem(last=False)
+            self.memory_bytes -= _entry_bytes(old)
 
     # -------------------------------------------------------------- disk
     def _read(self) -> dict[str, ModalBasis]:
@@ -188,8 +195,8 @@ class BasisTable:
 
     def _load(self) -> None:
         stored = self._read()
-        for key, basis in list(stored.items())[-MEMORY_ENTRIES:]:
-            self.bases[key] = basis
+        for key, basis in stored.items():
+            self._keep(key, basis)
         if stored and self.path is not None:
             with contextlib.suppress(OSError):
                 os.utime(self.path)                   # least recently used goes first

@@ -145,8 +145,24 @@ def test_full_short_runup_critical_speeds_match_the_model(ros_domain_id, tmp_pat
     report = Path(result["report_dir"])
     for name in ("summary.md", "result.json", "campbell.png", "modes.png"):
         assert (report / name).stat().st_size > 0
-    assert Path(result["rrd"]).stat().st_size > 0
     assert "3528" in (report / "summary.md").read_text()
+    # the .rrd comes from a background process after the report: it appears whole
+    assert wait_for_rrd(Path(result["rrd"]), result["rrd_writer_pid"]).stat().st_size > 0
+
+
+def wait_for_rrd(rrd: Path, pid: int, timeout_s: float = 300.0) -> Path:
+    """The background writer's .rrd: wait until the file is there or the writer is gone."""
+    import time
+    deadline = time.monotonic() + timeout_s
+    while not rrd.exists() and time.monotonic() < deadline:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            break                               # the writer ended: the file is there or not
+        time.sleep(0.2)
+    log = rrd.parent / "rrd.log"
+    assert rrd.exists(), log.read_text() if log.exists() else "no rrd.log"
+    return rrd
 
 
 def recorded_tracks(bag):
