@@ -1,7 +1,7 @@
 """Benchmark of the simulator: core and node, at 20 kHz on the default model.
 
-Run on one core: ``taskset -c 0 .venv/bin/python bench/sim.py`` (``--core``: the
-core figures only).
+``.venv/bin/python bench/sim.py`` (``--core``: the core figures only); the core
+figures run pinned to one core (the script sets its own affinity).
 
 Core: simulated seconds per wall second of `Simulator.run` in blocks of the
 node's default size, during the default run-up (so the gyroscopic re-bases
@@ -155,8 +155,15 @@ def node_rtf() -> tuple[float, int]:
 
 
 def main():
-    core = core_rtf("lumped")
-    core_fe = core_rtf("fe")
+    # The core figures are per core: this process runs them on one (as `taskset -c 0`
+    # would), the node's processes afterwards get every core again.
+    allowed = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {min(allowed)})
+    try:
+        core = core_rtf("lumped")
+        core_fe = core_rtf("fe")
+    finally:
+        os.sched_setaffinity(0, allowed)
     if "--core" in sys.argv:
         print_figures({"sim_core_rtf_20khz": core, "sim_core_rtf_20khz_fe": core_fe})
         return
