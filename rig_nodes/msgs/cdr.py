@@ -21,7 +21,7 @@ fast encoders fill in place per message.  `decode` / `encode` run either one
 over a layout (layouts.py) for the messages without a fast path.
 
 A layout is a tuple of ``(name, kind)``; kind is a `PRIMITIVES` name,
-``"string"``, ``"string[]"``, ``"float64[]"``, a nested layout (a struct), or
+``"string"``, ``"string[]"``, ``"float64[]"``, ``"float32[]"``, a nested layout (a struct), or
 a one-element list holding a layout (a sequence of structs).
 """
 
@@ -123,6 +123,17 @@ class CdrReader:
         at = self.take(8 * n, 8 if n else 1, field)
         return np.frombuffer(self.buf, dtype="<f8", count=n, offset=at)
 
+    def f32_array(self, field: str) -> np.ndarray:
+        """A float32[] as a view of the buffer, like `f64_array`."""
+        n = self.u32(field)
+        at = self.take(4 * n, 4 if n else 1, field)
+        return np.frombuffer(self.buf, dtype="<f4", count=n, offset=at)
+
+    @property
+    def left(self) -> int:
+        """Bytes after the current position (slack, padding or fields a newer writer added)."""
+        return len(self.buf) - self.pos
+
     def read(self, layout: Layout, prefix: str = "") -> dict[str, Any]:
         """The fields of `layout` as a dict (nested dicts, lists of dicts, numpy views)."""
         out: dict[str, Any] = {}
@@ -137,6 +148,8 @@ class CdrReader:
                     out[name] = self.strings(field)
                 elif kind == "float64[]":
                     out[name] = self.f64_array(field)
+                elif kind == "float32[]":
+                    out[name] = self.f32_array(field)
                 else:
                     raise AssertionError(f"layout kind {kind!r}")
             elif isinstance(kind, list):
@@ -205,6 +218,12 @@ class CdrWriter:
         else:
             self._rclpy_size += -self._rclpy_size % 8
 
+    def f32_array(self, values) -> None:
+        arr = np.ascontiguousarray(values, dtype="<f4").reshape(-1)
+        self.u32(arr.size)
+        if arr.size:
+            self._put(arr.tobytes(), 4)
+
     def write(self, layout: Layout, values: Mapping[str, Any]) -> None:
         for name, kind in layout:
             value = values[name]
@@ -217,6 +236,8 @@ class CdrWriter:
                     self.strings(value)
                 elif kind == "float64[]":
                     self.f64_array(value)
+                elif kind == "float32[]":
+                    self.f32_array(value)
                 else:
                     raise AssertionError(f"layout kind {kind!r}")
             elif isinstance(kind, list):

@@ -17,8 +17,9 @@ paths skip the objects:
 
 Layout (XCDR1 LE): Header{stamp{int32 sec, uint32 nanosec}, string
 frame_id}, uint64 sequence, float64 sample_period, string[] channel_names,
-string[] units, uint32 n_samples, float64[] data (sample-major:
-``data[i * n_channels + c]``).
+string[] units, uint32 n_samples, float64[] data, float32[] data32 (the samples,
+sample-major ``x[i * n_channels + c]``, in one of the two: data32 for half the bytes
+where float32 is precise enough, e.g. the simulator's probes and bearing forces).
 """
 
 from __future__ import annotations
@@ -101,9 +102,12 @@ def _names_and_units(r: CdrReader) -> tuple[tuple[str, ...], tuple[str, ...]]:
     return names, units
 
 
-def decode_sample_block(raw: bytes, what: str = "SampleBlock") -> SampleBlockData:
+def decode_sample_block(raw: bytes, what: str = "SampleBlock",
+                        before_data32: bool = False) -> SampleBlockData:
     """Decode and check one serialized SampleBlock; a bad one raises `RigError`
-    naming the field, the value and what is allowed."""
+    naming the field, the value and what is allowed. `before_data32`: the message
+    may be of the definition from before data32 existed (a bag whose stored
+    definition has no data32), so it may end after data."""
     r = CdrReader(raw, what)
     stamp = stamp_ns(r.i32("header.stamp.sec"), r.u32("header.stamp.nanosec"),
                      f"{what}.header.stamp")
@@ -113,21 +117,37 @@ def decode_sample_block(raw: bytes, what: str = "SampleBlock") -> SampleBlockDat
     names, units = _names_and_units(r)
     n = r.u32("n_samples")
     flat = r.f64_array("data")
+    # data32 (float32 samples) came later: a message from before it ends after data (or
+    # with up to 3 bytes of padding). Otherwise a message ending there is cut.
+    flat32 = flat[:0] if before_data32 and r.left < 4 else r.f32_array("data32")
     if not (math.isfinite(period) and period > 0.0):
         raise RigError(f"{what}.sample_period = {period!r}: must be a finite number > 0 (s)")
+    if flat.size and flat32.size:
+        raise RigError(f"{what}.data32 = <{flat32.size} values>: must be empty when data "
+                       f"holds the samples ({flat.size} values); the samples go in one of them")
+    if flat32.size:
+        flat = flat32.astype(np.float64)
+        field = "data32"
+    else:
+        field = "data"
     if flat.size != n * len(names):
-        raise RigError(f"{what}.data = <{flat.size} values>: must hold n_samples x channels "
+        raise RigError(f"{what}.{field} = <{flat.size} values>: must hold n_samples x channels "
                        f"= {n} x {len(names)} = {n * len(names)} values (sample-major)")
     return SampleBlockData(stamp, frame, seq, period, names, units, flat.reshape(n, len(names)))
 
 
 class SampleBlockEncoder:
-    """Serializes rig_interfaces/SampleBlock for one topic's fixed channels."""
+    """Serializes rig_interfaces/SampleBlock for one topic's fixed channels, the samples
+    in `data` (precision "float64") or in `data32` ("float32", half the bytes)."""
 
-    def __init__(self, frame_id: str, channel_names: Sequence[str], units: Sequence[str]):
+    def __init__(self, frame_id: str, channel_names: Sequence[str], units: Sequence[str],
+                 precision: str = "float64"):
         if len(channel_names) != len(units):
             raise ValueError("one unit per channel")
+        if precision not in ("float64", "float32"):
+            raise ValueError(f"precision {precision!r}: float64 or float32")
         self.n_channels = len(channel_names)
+        self.precision = precision
         w = CdrWriter()
         self._stamp = w.slot(8, align=4)
         w.string(frame_id)
@@ -135,31 +155,50 @@ class SampleBlockEncoder:
         w.slot(8)
         w.strings(list(channel_names))
         w.strings(list(units))
-        self._counts = w.slot(8, align=4)
+        self._counts = w.slot(8, align=4)        # n_samples, len(data)
         self._template = bytes(w.buf)
-        # The float64 data starts 8-aligned.  Without samples these bytes are slack
-        # at the end, which rclpy's messages have too (cdr.py): same length either way.
+        # float64 data start 8-aligned.  rclpy sizes an empty float64[] as if aligned to 8
+        # too: these bytes are then slack at the end (cdr.py), same length either way.
         self._data_pad = bytes(w.padding(8))
 
     def encode(self, sec: int, nanosec: int, sequence: int, sample_period: float,
                samples: np.ndarray) -> bytes:
-        """samples: (n, n_channels) float64 -> serialized message bytes."""
+        """samples: (n, n_channels) floats -> serialized message bytes."""
         n = samples.shape[0]
         if samples.shape != (n, self.n_channels):
             raise ValueError(f"samples must be (n, {self.n_channels}), got {samples.shape}")
-        data = np.ascontiguousarray(samples, dtype="<f8")
         head = bytearray(self._template)
         _STAMP.pack_into(head, self._stamp, sec, nanosec)
         _SEQUENCE_PERIOD.pack_into(head, self._sequence, sequence, sample_period)
-        _COUNTS.pack_into(head, self._counts, n, data.size)
-        return b"".join((head, self._data_pad, data.data))
+        if self.precision == "float64":
+            data = np.ascontiguousarray(samples, dtype="<f8")
+            _COUNTS.pack_into(head, self._counts, n, data.size)
+            # data32 empty: its count right after the (8-aligned, 8-byte) samples
+            if data.size:
+                return b"".join((head, self._data_pad, data.data, _EMPTY_COUNT))
+            return b"".join((head, _EMPTY_COUNT, self._data_pad))
+        data32 = np.ascontiguousarray(samples, dtype="<f4")
+        _COUNTS.pack_into(head, self._counts, n, 0)
+        # No slack after the samples: rclpy's serialize_message would add up to 4 bytes
+        # (its size of the empty float64[] data, as if 8-aligned), which readers that
+        # check the length, as rosbags does, refuse; rclpy reads these bytes the same.
+        return b"".join((head, _U32.pack(data32.size), data32.data))
+
+
+_EMPTY_COUNT = bytes(4)
+_U32 = struct.Struct("<I")
 
 
 def sample_block_values(t0: float, dt: float, sequence: int, channel_names: Sequence[str],
-                        units: Sequence[str], samples: np.ndarray, frame_id: str = "") -> dict:
-    """The field dict of a SampleBlock for `cdr.encode` (tests, simulated bags)."""
+                        units: Sequence[str], samples: np.ndarray, frame_id: str = "",
+                        precision: str = "float64") -> dict:
+    """The field dict of a SampleBlock for `cdr.encode` (tests, simulated bags); the
+    samples in `data` (precision "float64") or `data32` ("float32")."""
     samples = np.asarray(samples, dtype=float)
+    empty = np.zeros(0)
     return {"header": header_values(t0, frame_id), "sequence": int(sequence),
             "sample_period": float(dt), "channel_names": list(channel_names),
-            "units": list(units), "n_samples": int(samples.shape[0]), "data": samples}
+            "units": list(units), "n_samples": int(samples.shape[0]),
+            "data": samples if precision == "float64" else empty,
+            "data32": samples if precision == "float32" else empty}
 

@@ -55,7 +55,8 @@ from rig_nodes.nodes import startup  # noqa: E402
 from rig_nodes.nodes.readiness import Readiness  # noqa: E402
 from rig_nodes.msgs import stamp_fields  # noqa: E402
 from rig_nodes.msgs import SampleBlockEncoder  # noqa: E402
-from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS, Simulator, sim_config  # noqa: E402
+from rig_nodes.sim import (BLOCK_PRECISION, SHAFT_CHANNELS, SHAFT_UNITS, Simulator,  # noqa: E402
+                           sim_config)
 from rig_nodes.sim.config import PARAMS as SIM_PARAMS  # noqa: E402
 
 NODE_NAME = "simulator"
@@ -128,7 +129,8 @@ class SimulatorNode(Node):
             "shaft_block": (list(SHAFT_CHANNELS), list(SHAFT_UNITS)),
         }
         # Serialized directly from the arrays (rig_nodes/msgs/sample_block.py): no message objects.
-        self.encoders = {name: SampleBlockEncoder(self.get_name(), *chans)
+        self.encoders = {name: SampleBlockEncoder(self.get_name(), *chans,
+                                                  precision=BLOCK_PRECISION[name])
                          for name, chans in self.channels.items()}
         self.sequence = {name: 0 for name in (*self.pub, "kp_lp", "kp_hp")}
         self.lock = threading.Lock()

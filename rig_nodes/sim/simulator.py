@@ -29,6 +29,10 @@ from rig_nodes.sim.sensors import ProbeConditioning
 CHUNK = 4096   # samples per compiled-loop call
 SHAFT_CHANNELS = ("lp_angle", "lp_speed", "hp_angle", "hp_speed")
 SHAFT_UNITS = ("rad", "rad/s", "rad", "rad/s")
+# Precision of each published block (rig_interfaces/SampleBlock data or data32): probes
+# (um) and bearing forces (N) in float32, 6e-8 relative, far below the probe noise;
+# shaft angles of thousands of radians (and their speeds) in float64.
+BLOCK_PRECISION = {"probes": "float32", "bearing_forces": "float32", "shaft_block": "float64"}
 # A probe displacement this large is a divergence, not a vibration: rotor-to-casing
 # clearances are millimetres. Checked once per block (a max over the block's outputs).
 MAX_PROBE_DISPLACEMENT_M = 1.0

@@ -17,7 +17,7 @@ from pathlib import Path
 from rig_nodes import msgs as M
 from rig_nodes.bag import BagWriter
 from rig_nodes.model.system import RotorSystem
-from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS, Simulator, sim_config
+from rig_nodes.sim import BLOCK_PRECISION, SHAFT_CHANNELS, SHAFT_UNITS, Simulator, sim_config
 
 TOPIC_TYPES = {"probes": M.SAMPLE_BLOCK_TYPE, "bearing_forces": M.SAMPLE_BLOCK_TYPE,
                "shaft_block": M.SAMPLE_BLOCK_TYPE, "shafts": M.JOINT_STATE_TYPE,
@@ -43,8 +43,10 @@ def write_simulated_bag(path: str | Path, system: RotorSystem, unbalances, secon
     """Simulate `seconds` and write the bag; `extra` adds (topic, type, log_ns, cdr) messages."""
     sim = Simulator(system, unbalances, sim_config(sim_params or {}))
     n = sim.config.block_size
-    layout = {"probes": ([c.name for c in system.probe_channels], "um"),
-              "bearing_forces": ([c.name for c in system.bearing_channels], "N")}
+    layout = {"probes": ([c.name for c in system.probe_channels],
+                         ["um"] * len(system.probe_channels)),
+              "bearing_forces": ([c.name for c in system.bearing_channels],
+                                 ["N"] * len(system.bearing_channels))}
     kp_sequence = {"lp": 0, "hp": 0}
     blocks = int(round(seconds / (n * sim.dt)))
     with BagWriter(path) as bag:
@@ -68,14 +70,13 @@ def write_simulated_bag(path: str | Path, system: RotorSystem, unbalances, secon
 
 
 def _messages(topic: str, k: int, b, sim: Simulator, layout, kp_sequence) -> list[bytes]:
-    if topic in layout:
-        names, unit = layout[topic]
-        data = b.probes_um if topic == "probes" else b.forces_n
-        return [M.encode(M.sample_block_values(b.t0, b.dt, k, names, [unit] * len(names),
-                                               data), M.SAMPLE_BLOCK)]
-    if topic == "shaft_block":
-        return [M.encode(M.sample_block_values(b.t0, b.dt, k, SHAFT_CHANNELS, SHAFT_UNITS,
-                                               b.shaft), M.SAMPLE_BLOCK)]
+    if topic in layout or topic == "shaft_block":
+        # the node's encoder and precision: the bytes the simulation node publishes
+        names, units = layout[topic] if topic in layout else (SHAFT_CHANNELS, SHAFT_UNITS)
+        data = {"probes": b.probes_um, "bearing_forces": b.forces_n}.get(topic, b.shaft)
+        stamp = M.stamp_fields(b.t0)
+        return [M.SampleBlockEncoder("", names, units, BLOCK_PRECISION[topic])
+                .encode(stamp["sec"], stamp["nanosec"], k, b.dt, data)]
     if topic == "shafts":
         return [M.encode(M.joint_state_values(b.t0 + b.n * b.dt, ["lp", "hp"], sim.psi,
                                               sim.omega), M.JOINT_STATE)]

@@ -60,10 +60,66 @@ def test_sample_block_encoder_writes_what_rclpy_writes(frame_id, channels, n):
     assert len(raw) == len(expected)
     assert raw[:16] == expected[:16]                 # header, stamp, frame_id length
     if n:
-        assert raw[-8 * data.size:] == expected[-8 * data.size:]      # the samples
+        # the samples, then data32's count (0)
+        assert raw[-8 * data.size - 4:] == expected[-8 * data.size - 4:]
+        assert raw[-4:] == bytes(4)
     # the generic layout writer is an independent way to the same bytes
     values = msgs.sample_block_values(12.345, 5e-5, 99, channels, ref.units, data, frame_id)
     assert raw == msgs.encode(values, msgs.SAMPLE_BLOCK)
+
+
+@pytest.mark.parametrize("frame_id", FRAME_IDS)
+@pytest.mark.parametrize("channels", CHANNELS)
+@pytest.mark.parametrize("n", [0, 1, 7, 1000])
+def test_float32_sample_blocks_are_what_rclpy_writes_and_decode_to_the_float32_values(
+        frame_id, channels, n):
+    ref, data = rclpy_block(n, channels, frame_id, stamp=(12, 345_000_000), seq=99)
+    ref.data = array.array("d")
+    ref.data32 = array.array("f", data.astype(np.float32).tobytes())
+    enc = msgs.SampleBlockEncoder(frame_id, channels, list(ref.units), precision="float32")
+    raw = enc.encode(12, 345_000_000, 99, 5e-5, data)
+    expected = serialize_message(ref)
+    assert deserialize_message(raw, SampleBlock) == ref
+    # the same bytes up to rclpy's slack at the end (the empty float64[] data sized as if
+    # 8-aligned; not written here, see the encoder), its padding bytes left unset
+    assert 0 <= len(expected) - len(raw) <= 4
+    assert raw[:16] == expected[:16]
+    assert raw[-4 * data.size - 4:] == expected[len(raw) - 4 * data.size - 4:len(raw)]
+    values = msgs.sample_block_values(12.345, 5e-5, 99, channels, ref.units, data, frame_id,
+                                      precision="float32")
+    generic = msgs.encode(values, msgs.SAMPLE_BLOCK)
+    assert generic[:len(raw)] == raw and generic[len(raw):] == bytes(len(generic) - len(raw))
+    b = msgs.decode_sample_block(raw)
+    assert b.data.dtype == np.float64 and b.data.shape == (n, len(channels))
+    assert np.array_equal(b.data, data.astype(np.float32).astype(np.float64))
+    if n:      # float32: within half a unit in the last place, 2^-24 relative
+        assert np.all(np.abs(b.data - data) <= 2.0 ** -24 * np.abs(data))
+
+
+def test_a_sample_block_from_before_data32_decodes_when_the_bag_says_so():
+    """Messages of the definition before data32 end after data (rclpy may pad them):
+    they decode with before_data32 (a bag whose stored definition has no data32) and
+    are refused as cut otherwise."""
+    ref, data = rclpy_block(7)
+    raw = serialize_message(ref)
+    old = raw[:-4]                                     # no data32 count
+    assert raw[-4:] == bytes(4)
+    for cut in (old, old + bytes(2)):
+        b = msgs.decode_sample_block(cut, before_data32=True)
+        assert np.array_equal(b.data, data)
+        with pytest.raises(RigError, match=r"data32"):
+            msgs.decode_sample_block(cut)
+
+
+def test_a_sample_block_with_samples_in_both_fields_is_refused():
+    ref, data = rclpy_block(3)
+    ref.data32 = array.array("f", data.astype(np.float32).tobytes())
+    with pytest.raises(RigError, match=r"data32 = <9 values>: must be empty when data holds"):
+        msgs.decode_sample_block(serialize_message(ref))
+    ref.data = array.array("d")
+    ref.data32 = array.array("f", [1.0, 2.0])
+    with pytest.raises(RigError, match=r"\.data32 = <2 values>: must hold n_samples x channels"):
+        msgs.decode_sample_block(serialize_message(ref))
 
 
 def test_sample_block_encoder_takes_any_float_array_and_refuses_other_shapes():
@@ -270,10 +326,10 @@ def test_every_cut_is_refused_naming_the_message(msg, decoder):
 def test_truncation_names_the_field_and_the_bytes():
     msg, _ = rclpy_block(n=4, channels=("D1_x", "D1_y", "D2_x"), frame_id="sim")
     raw = serialize_message(msg)
-    assert len(raw) == 212                # data: bytes 116..211 (see the layout above)
+    assert len(raw) == 216                # data: bytes 116..211, data32's count 212..215
     with pytest.raises(RigError, match=r"SampleBlock\.data: message truncated \(203 bytes; "
                                        r"the field needs bytes 116\.\.211\)"):
-        msgs.decode_sample_block(raw[:-9])
+        msgs.decode_sample_block(raw[:-13])
     with pytest.raises(RigError, match=r"channel_names\[1\]: string length 5 does not fit "
                                        r"in the 2 bytes left"):
         msgs.decode_sample_block(raw[:58])
