@@ -102,12 +102,9 @@ def _names_and_units(r: CdrReader) -> tuple[tuple[str, ...], tuple[str, ...]]:
     return names, units
 
 
-def decode_sample_block(raw: bytes, what: str = "SampleBlock",
-                        before_data32: bool = False) -> SampleBlockData:
+def decode_sample_block(raw: bytes, what: str = "SampleBlock") -> SampleBlockData:
     """Decode and check one serialized SampleBlock; a bad one raises `RigError`
-    naming the field, the value and what is allowed. `before_data32`: the message
-    may be of the definition from before data32 existed (a bag whose stored
-    definition has no data32), so it may end after data."""
+    naming the field, the value and what is allowed."""
     r = CdrReader(raw, what)
     stamp = stamp_ns(r.i32("header.stamp.sec"), r.u32("header.stamp.nanosec"),
                      f"{what}.header.stamp")
@@ -117,9 +114,11 @@ def decode_sample_block(raw: bytes, what: str = "SampleBlock",
     names, units = _names_and_units(r)
     n = r.u32("n_samples")
     flat = r.f64_array("data")
-    # data32 (float32 samples) came later: a message from before it ends after data (or
-    # with up to 3 bytes of padding). Otherwise a message ending there is cut.
-    flat32 = flat[:0] if before_data32 and r.left < 4 else r.f32_array("data32")
+    # data32 (float32 samples) came later: a message of the definition before it (every
+    # bag recorded until then) ends after non-empty float64 data, perhaps with up to 3
+    # bytes of padding. Such a message is complete: it holds its samples, and data32
+    # would be empty. Without float64 samples, data32 must be there.
+    flat32 = flat[:0] if flat.size and r.left < 4 else r.f32_array("data32")
     if not (math.isfinite(period) and period > 0.0):
         raise RigError(f"{what}.sample_period = {period!r}: must be a finite number > 0 (s)")
     if flat.size and flat32.size:

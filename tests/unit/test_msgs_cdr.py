@@ -96,19 +96,19 @@ def test_float32_sample_blocks_are_what_rclpy_writes_and_decode_to_the_float32_v
         assert np.all(np.abs(b.data - data) <= 2.0 ** -24 * np.abs(data))
 
 
-def test_a_sample_block_from_before_data32_decodes_when_the_bag_says_so():
-    """Messages of the definition before data32 end after data (rclpy may pad them):
-    they decode with before_data32 (a bag whose stored definition has no data32) and
-    are refused as cut otherwise."""
+def test_a_sample_block_from_before_data32_decodes():
+    """Messages of the definition before data32 (every bag recorded until then) end
+    after their float64 data, perhaps padded: complete, they decode. Without float64
+    samples a message must carry data32."""
     ref, data = rclpy_block(7)
     raw = serialize_message(ref)
     old = raw[:-4]                                     # no data32 count
     assert raw[-4:] == bytes(4)
     for cut in (old, old + bytes(2)):
-        b = msgs.decode_sample_block(cut, before_data32=True)
-        assert np.array_equal(b.data, data)
-        with pytest.raises(RigError, match=r"data32"):
-            msgs.decode_sample_block(cut)
+        assert np.array_equal(msgs.decode_sample_block(cut).data, data)
+    empty, _ = rclpy_block(0)
+    with pytest.raises(RigError, match=r"SampleBlock\.data32: message truncated"):
+        msgs.decode_sample_block(serialize_message(empty)[:-8])
 
 
 def test_a_sample_block_with_samples_in_both_fields_is_refused():
@@ -317,8 +317,14 @@ def test_order_track_array_encoder_writes_what_rclpy_reads(frame_id, channels, u
     (schedule_states()[2], msgs.decode_schedule_name)])
 def test_every_cut_is_refused_naming_the_message(msg, decoder):
     raw = serialize_message(msg)
-    decoder(raw)
+    whole = decoder(raw)
+    # A SampleBlock with float64 samples may end after them (the definition before
+    # data32): a cut in its last field, data32's empty count, loses nothing.
+    complete = len(raw) - 4 if decoder is msgs.decode_sample_block else len(raw)
     for cut in range(len(raw)):
+        if cut >= complete:
+            assert np.array_equal(decoder(raw[:cut], "a message").data, whole.data)
+            continue
         with pytest.raises(RigError, match=r"^a message[.:]"):
             decoder(raw[:cut], "a message")
 
