@@ -17,7 +17,7 @@
     flush_period_s: 0.2            # wall time between batched logging calls, s
     diagnostics_period_s: 1.0      # s
     # -- what is logged (rig_nodes/viz/options.py) --
-    waveform_rate_hz: 5000.0       # probe / force samples kept per second (every n-th sample; 0 = all)
+    waveform_rate_hz: 1000.0       # probe / force samples kept per second (every n-th sample; 0 = all; >= 3 per period of 2xHP at 9000 r/min)
     shaft_rate_hz: 100.0           # shaft speed samples per second from shaft_block (0 = all)
     orbit_rate_hz: 20.0            # orbit strips per second
     orbit_window_s: 0.1            # each orbit strip shows the last this-many seconds

@@ -338,8 +338,11 @@ def _start_rrd_writer(run: _Run) -> subprocess.Popen:
     converting the bag is never on the run's critical path. `<name>.rrd` appears when
     it is complete; its log is rrd.log in the report folder."""
     log = open(run.report_dir / "rrd.log", "w")         # noqa: SIM115 -- the child's
+    from rig_nodes.run.background_rrd import waveform_rate_hz
+    top_rpm = max(max(run.schedule.setpoint_rpm(run.schedule.duration * k / 200))
+                  for k in range(201))
     args = [sys.executable, "-m", "rig_nodes.run.background_rrd", str(run.bag), str(run.rrd),
-            run.opts.model]
+            run.opts.model, f"{waveform_rate_hz(top_rpm):g}"]
     if run.opts.rotor_config:
         args.append(str(Path(run.opts.rotor_config).resolve()))
     with log:

@@ -2,7 +2,7 @@
 
 The .rrd must pass ``rerun rrd verify`` and hold the live entities with as
 many rows as the blocks the bridge reports it received (1000-sample blocks:
-250 waveform rows at 5 kHz, 5 shaft-speed rows at 100 Hz each), plus the
+50 waveform rows at 1 kHz, 5 shaft-speed rows at 100 Hz each), plus the
 order tracks and the malformed message the test itself publishes, and the
 static model panels.  Timeouts are safeguards, never speed assertions.
 
@@ -23,7 +23,7 @@ import pytest
 from rig_nodes.viz.rrd_read import entity_rows, scalar_column, verify_rrd
 
 BLOCK = 1000
-PER_BLOCK = {"probes": BLOCK // 4, "bearing_forces": BLOCK // 4, "shaft_block": BLOCK // 200}
+PER_BLOCK = {"probes": BLOCK // 20, "bearing_forces": BLOCK // 20, "shaft_block": BLOCK // 200}
 FINAL = re.compile(r"received: (?P<received>[^;]*); dropped: (?P<dropped>[^;]*); "
                    r"malformed: (?P<malformed>\d+)")
 
@@ -96,8 +96,8 @@ def check_rows(path, counts):
     np.testing.assert_allclose(speed, LP_RPM, rtol=1e-9)
     np.testing.assert_allclose(scalar_column(path, "shafts/hp_rpm")[1], HP_RPM, rtol=1e-9)
     t_probe, _ = scalar_column(path, "probes/D1_x")
-    # waveform rows every 4th sample of 20 kHz, on the sim_time of the block stamps
-    np.testing.assert_allclose(np.round(t_probe * 5000.0), t_probe * 5000.0, atol=1e-6)
+    # waveform rows every 20th sample of 20 kHz, on the sim_time of the block stamps
+    np.testing.assert_allclose(np.round(t_probe * 1000.0), t_probe * 1000.0, atol=1e-6)
     return rows
 
 
@@ -167,7 +167,7 @@ def test_reliable_bridge_gets_every_block_of_a_batch_run(spawn, tmp_path):
     assert counts["dropped"] == {k: 0 for k in counts["dropped"]}
     assert counts["received"]["probes"] == 100
     rows = check_rows(path, counts)
-    assert rows["probes/D2_x"] == 100 * BLOCK // 4
+    assert rows["probes/D2_x"] == 100 * PER_BLOCK["probes"]
 
 
 @pytest.mark.parametrize("param, text", [
