@@ -296,18 +296,34 @@ def test_cdr_round_trip_agrees_with_rosbags(kind):
     assert _fields(deserialize_message(written, type(msg))) == _fields(msg)
 
 
-def test_sample_block_data_is_raw_little_endian_float64_at_the_end():
-    """Decoders may slice data out of the CDR bytes without deserializing: check the layout."""
+def test_sample_block_data_is_raw_little_endian_float64_then_an_empty_data32():
+    """Decoders may slice data out of the CDR bytes without deserializing: check the layout
+    (data, 8-aligned, then data32's count: 0 when data holds the samples)."""
     from rclpy.serialization import serialize_message
 
     msg = _sample_messages()["msg/SampleBlock"]
     raw = serialize_message(msg)
     values = expected_block(3)[:7].astype("<f8").tobytes()   # 7 samples x 4 channels
     assert raw[:4] == b"\x00\x01\x00\x00"                   # CDR little-endian encapsulation
-    assert raw.endswith(values)                             # data is the last field
-    data_start = len(raw) - len(values)
+    assert raw.endswith(values + bytes(4))                  # data, then data32's count 0
+    data_start = len(raw) - 4 - len(values)
     assert struct.unpack_from("<I", raw, data_start - 4)[0] == 7 * len(CHANNELS)
     assert (data_start - 4) % 8 == 0        # 8-aligned relative to the payload after the header
+
+
+def test_sample_block_data32_is_raw_little_endian_float32_at_the_end():
+    from rclpy.serialization import serialize_message
+
+    msg = _sample_messages()["msg/SampleBlock"]
+    block = expected_block(3)[:7].astype("<f4")
+    msg.data = array.array("d")
+    msg.data32 = array.array("f", block.tobytes())
+    raw = serialize_message(msg)
+    values = block.tobytes()
+    end = raw.rindex(values) + len(values)                  # rclpy may add <= 4 slack bytes
+    assert len(raw) - end <= 4                              # (slack bytes left unset)
+    assert struct.unpack_from("<I", raw, end - len(values) - 4)[0] == 7 * len(CHANNELS)
+    assert struct.unpack_from("<I", raw, end - len(values) - 8)[0] == 0      # data empty
 
 
 def test_constants_match_the_documented_values():

@@ -23,13 +23,17 @@ SIM = "rig_nodes.nodes.simulator"
 PARAMS = ["--ros-args", "--params-file", str(CONFIG_DIR / "simulator.yaml")]
 
 
-def decode(raw: bytes) -> tuple[int, int, np.ndarray]:
-    """(sequence, n_samples, data) of a serialized SampleBlock (data is its last field)."""
+def decode(raw: bytes) -> tuple:
+    """(message, samples (n, channels)) of a serialized SampleBlock, by rclpy: the samples
+    are in data (float64) or data32 (float32, sim.BLOCK_PRECISION)."""
     from rclpy.serialization import deserialize_message
     from rig_interfaces.msg import SampleBlock
     msg = deserialize_message(raw, SampleBlock)
     n, c = msg.n_samples, len(msg.channel_names)
-    return msg, np.frombuffer(raw, "<f8", count=n * c, offset=len(raw) - 8 * n * c).reshape(n, c)
+    assert not (len(msg.data) and len(msg.data32))
+    values = np.frombuffer(msg.data, "<f8") if len(msg.data) else \
+        np.frombuffer(msg.data32, "<f4").astype(np.float64)
+    return msg, values.reshape(n, c)
 
 
 class Blocks:
@@ -68,7 +72,7 @@ def test_batch_run_equals_the_core_bit_for_bit(spawn, rclpy_node, spin_until):
     # The same run with the core in this process.
     from rig_nodes.model import build_lumped, default_unbalances, load_rotor_config
     from rig_nodes.schedule import load_schedule
-    from rig_nodes.sim import Simulator, sim_config
+    from rig_nodes.sim import BLOCK_PRECISION, Simulator, sim_config
     from rig_nodes.validation import load_yaml
     params = load_yaml(CONFIG_DIR / "simulator.yaml")["/**"]["ros__parameters"]
     from rig_nodes.sim.config import PARAMS as SIM_PARAMS
@@ -83,7 +87,9 @@ def test_batch_run_equals_the_core_bit_for_bit(spawn, rclpy_node, spin_until):
         a, b = np.array(sched.setpoint(core.time)), np.array(sched.setpoint(core.time + n * core.dt))
         expected.append(core.run(n, a + (b - a) * (np.arange(n)[:, None] / n)).probes_um)
     got = np.vstack([d for _, d in probes.items])
-    assert np.array_equal(got, np.vstack(expected))
+    # the core's samples, as the node publishes probes: rounded to float32
+    assert BLOCK_PRECISION["probes"] == "float32"
+    assert np.array_equal(got, np.vstack(expected).astype(np.float32))
     shafts = np.vstack([d for _, d in shaft.items])
     assert shafts[-1, 1] == pytest.approx(sched.setpoint(2.0 - core.dt)[0], rel=0.02)
 
