@@ -16,7 +16,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.linalg.blas import dgemm
 
 from rig_nodes.errors import ConfigError, RigError
 from rig_nodes.model.system import RotorSystem
@@ -172,11 +171,10 @@ class Simulator:
                         self.coef_omega, self.omega, self.psi, sp[done:], self.tau, self.amax,
                         out[done:], shaft[done:], history, self.next_turn, events,
                         n_events, res_coef, n_terms, self.residual_reach)
-            # The kept modes' share of the outputs, Re(C η), as one matrix product added in
-            # place (out += history @ gain as BLAS sees it transposed: no temporaries).
-            if k:
-                dgemm(1.0, b.output_gain.T, history[:k].T, beta=1.0,
-                      c=out[done:done + k].T, overwrite_c=1)
+            # The kept modes' share of the outputs, Re(C η), as one matrix product. (scipy's
+            # dgemm could add it in place, ~15 % faster, but importing scipy.linalg costs
+            # the node ~0.3-1 s of start-up.)
+            out[done:done + k] += history[:k] @ b.output_gain
             if k == 0 and just_rebased:
                 raise RuntimeError("simulator: rebase did not take (speed tolerance too small)")
             done += k
