@@ -17,7 +17,13 @@ from pathlib import Path
 from rig_nodes import msgs as M
 from rig_nodes.bag import BagWriter
 from rig_nodes.model.system import RotorSystem
-from rig_nodes.sim import BLOCK_PRECISION, SHAFT_CHANNELS, SHAFT_UNITS, Simulator, sim_config
+from rig_nodes.sim import (
+    BLOCK_PRECISION,
+    SHAFT_CHANNELS,
+    SHAFT_UNITS,
+    Simulator,
+    sim_config,
+)
 
 TOPIC_TYPES = {"probes": M.SAMPLE_BLOCK_TYPE, "bearing_forces": M.SAMPLE_BLOCK_TYPE,
                "shaft_block": M.SAMPLE_BLOCK_TYPE, "shafts": M.JOINT_STATE_TYPE,
@@ -72,7 +78,7 @@ def write_simulated_bag(path: str | Path, system: RotorSystem, unbalances, secon
 def _messages(topic: str, k: int, b, sim: Simulator, layout, kp_sequence) -> list[bytes]:
     if topic in layout or topic == "shaft_block":
         # the node's encoder and precision: the bytes the simulation node publishes
-        names, units = layout[topic] if topic in layout else (SHAFT_CHANNELS, SHAFT_UNITS)
+        names, units = layout.get(topic, (SHAFT_CHANNELS, SHAFT_UNITS))
         data = {"probes": b.probes_um, "bearing_forces": b.forces_n}.get(topic, b.shaft)
         stamp = M.stamp_fields(b.t0)
         return [M.SampleBlockEncoder("", names, units, BLOCK_PRECISION[topic])
