@@ -22,7 +22,6 @@ Run: python -m rig_nodes.nodes.simulator --ros-args --params-file config/simulat
 from __future__ import annotations
 
 import array
-import math
 import signal
 import sys
 import threading
@@ -32,7 +31,6 @@ from rig_nodes.ros_env import ensure_ros_environment
 
 ensure_ros_environment()
 
-import numpy as np  # noqa: E402
 import rclpy  # noqa: E402
 from builtin_interfaces.msg import Time  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
@@ -56,6 +54,7 @@ from rig_nodes.nodes.readiness import Readiness  # noqa: E402
 from rig_nodes.msgs import stamp_fields  # noqa: E402
 from rig_nodes.msgs import SampleBlockEncoder  # noqa: E402
 from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS, Simulator, sim_config  # noqa: E402
+from rig_nodes.sim import drive  # noqa: E402
 from rig_nodes.sim.config import PARAMS as SIM_PARAMS  # noqa: E402
 
 NODE_NAME = "simulator"
@@ -104,8 +103,7 @@ class SimulatorNode(Node):
             self.schedule = load_schedule(p["schedule"])
         self.p = p
         self.max_speed = p["max_speed_rpm"] * RAD_S_PER_RPM
-        self.end_time = p["duration_s"] or (self.schedule.duration + p["schedule_tail_s"]
-                                            if self.schedule else math.inf)
+        self.end_time = drive.end_time(p["duration_s"], self.schedule, p["schedule_tail_s"])
 
         self.pub = {name: self.create_publisher(SampleBlock, name, DATA_QOS)
                     for name in ("probes", "bearing_forces", "shaft_block")}
@@ -236,15 +234,9 @@ class SimulatorNode(Node):
     def step(self) -> bool:
         """Simulate and publish one block; False when the run is over."""
         n = self.cfg.block_size
-        if self.sim.time >= self.end_time - 0.5 * self.cfg.dt:
+        if drive.is_over(self.sim.time, self.end_time, self.cfg.dt):
             return False
-        setpoints = None
-        if self.schedule is not None:
-            t0, t1 = self.sim.time, self.sim.time + n * self.cfg.dt
-            a, b = np.array(self.schedule.setpoint(t0)), np.array(self.schedule.setpoint(t1))
-            # Piecewise-linear between block ends; the drive lag smooths the rest.
-            frac = np.arange(n)[:, None] / n
-            setpoints = a + (b - a) * frac
+        setpoints = drive.block_setpoints(self.schedule, self.sim.time, n, self.cfg.dt)
         with self.lock:
             block = self.sim.run(n, setpoints)
         self._publish(block)

@@ -208,7 +208,7 @@ def _parse_hp(spec, lp: Track):
 
 def schedule_from_mapping(data, name: str) -> Schedule:
     """Build a Schedule from parsed YAML; errors name the field (``lp.segments[1].rate``)."""
-    check_keys("", data, ("lp", "hp"), ("name", "description"))
+    check_keys("", data, ("lp", "hp"), ("name", "description", "faults"))
     if "name" in data:
         name = _label(data["name"])
     description = data.get("description", "")
@@ -218,7 +218,11 @@ def schedule_from_mapping(data, name: str) -> Schedule:
     check_keys("lp", data["lp"], ("segments",), ("start",))
     lp = _parse_track("lp", data["lp"])
     rule = _parse_hp(data["hp"], lp)
-    return Schedule(name, lp, rule, description.strip())
+    faults = ()
+    if data.get("faults") is not None:
+        from rig_nodes.faults.spec import faults_from_data
+        faults = tuple(faults_from_data(data["faults"], "faults"))
+    return Schedule(name, lp, rule, description.strip(), faults)
 
 
 def _label(value) -> str:

@@ -15,9 +15,11 @@ class Schedule:
     the longer one ends; after `duration` both hold their final speeds.
     """
 
-    def __init__(self, name: str, lp: Track, hp_rule, description: str = ""):
+    def __init__(self, name: str, lp: Track, hp_rule, description: str = "",
+                 faults: tuple = ()):
         self.name = name
         self.description = description
+        self.faults = tuple(faults)       # FaultSpec: the `faults:` list of the file
         self.hp_rule = hp_rule
         hp = hp_rule.compile(lp)
         total = max(lp.duration, hp.duration)

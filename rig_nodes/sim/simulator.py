@@ -57,7 +57,8 @@ class SimBlock:
 
 
 class Simulator:
-    def __init__(self, system: RotorSystem, unbalances, config: SimConfig | None = None):
+    def __init__(self, system: RotorSystem, unbalances, config: SimConfig | None = None,
+                 faults=None):
         self.system = system
         self.unbalances = list(unbalances)
         self.config = config or SimConfig()
@@ -83,6 +84,11 @@ class Simulator:
             c.probe_gain, c.probe_noise_um_rms, c.probe_runout_um_0pk, c.seed)
         self.n_probe = len(system.probe_channels)
         self.diverged = ""                                 # why the run stopped, if it did
+        # Fault forces (rig_nodes/sim/faulted.py): None until a fault is set, so a run
+        # without faults never leaves the linear kernel's code path.
+        self.faults = None
+        if faults:
+            self.set_faults(faults)
 
     # ------------------------------------------------------------ state
     @property
@@ -120,6 +126,21 @@ class Simulator:
     def physical_state(self) -> np.ndarray:
         return self.basis.physical_state(self.eta)
 
+    def set_faults(self, specs, ids: list[str] | None = None) -> None:
+        """Replace the faults (FaultSpec list, checked; ConfigError names the field). The
+        response to earlier faults rings on; [] stops the fault forces."""
+        if self.faults is None:
+            if not specs:
+                return
+            from rig_nodes.sim.faulted import FaultIntegrator
+            self.faults = FaultIntegrator(self, specs, ids)
+        else:
+            self.faults.set(specs, ids)
+
+    def fault_labels(self, t: float | None = None) -> list[dict]:
+        """Every fault set, its parameters and whether it acts at t (default: now)."""
+        return [] if self.faults is None else self.faults.labels(self.time if t is None else t)
+
     # ------------------------------------------------------------ running
     def run(self, n: int, setpoints: np.ndarray | None = None) -> SimBlock:
         """Advance n samples. setpoints: (n, 2) rad/s per sample, else the held setpoint."""
@@ -155,6 +176,10 @@ class Simulator:
                         n_events)
             # The kept modes' share of the outputs, Re(C η), as one matrix product.
             out[done:done + k] += history[:k] @ b.output_gain
+            if self.faults is not None and k and not self.faults.quiet(
+                    self.step * dt, (self.step + k) * dt):
+                self.faults.advance(k, self.step, history, shaft[done:done + k],
+                                    out[done:done + k], b)
             if k == 0 and just_rebased:
                 raise RuntimeError("simulator: rebase did not take (speed tolerance too small)")
             done += k
