@@ -17,6 +17,7 @@ responses of unbalanced rotor/bearing/stator systems with looseness or rubs",
 Chaos Solitons Fractals 5(9) 1683-1704; Ehrich, F.F. (1988) "High order
 subharmonic response of high speed rotors in bearing clearance", J. Vib.
 Acoust. 110 9-16.
+The kink is integrated with sub-steps (sqrt((k_s − k_r)/m) Δt/substeps <= 0.02).
 Signature: harmonics 2x, 3x (the kinked spring) and, running near twice a
 critical speed, a 1/2x sub-harmonic.
 """
@@ -30,7 +31,7 @@ from numba import njit
 
 from rig_nodes.errors import ConfigError
 from rig_nodes.faults.model import FaultForce, FaultKind
-from rig_nodes.faults.points import radial_rows
+from rig_nodes.faults.points import effective_mass, radial_rows
 from rig_nodes.faults.registry import register
 from rig_nodes.faults.spec import Param
 from rig_nodes.model.elements import GroundSupport
@@ -76,13 +77,15 @@ def build(system, params: dict, where: str) -> FaultForce:
     return FaultForce(rows, np.array([params["gap_um"] * 1e-6, params["stiffness_ratio"],
                                       support.ky, support.kz, f * math.cos(a),
                                       f * math.sin(a)]),
-                      stiff_rate=0.0)
+                      stiff_rate=math.sqrt(max(support.ky, support.kz)
+                                           * (1.0 - params["stiffness_ratio"])
+                                           / effective_mass(system, rows)))
 
 
 KIND = register(FaultKind(
     name="support_looseness", code=CODE,
     summary="a ground support with a gap and a side load (piecewise stiffness)",
-    params=PARAMS, build=build,
+    params=PARAMS, build=build, force=force,
     source="Goldman & Muszynska (1991) ASME DE-35; Muszynska & Goldman (1995) Chaos Solitons "
            "Fractals 5(9); Ehrich (1988) J. Vib. Acoust. 110",
     signature="harmonics 2x, 3x; 1/2x sub-harmonic near twice a critical speed"))

@@ -66,7 +66,7 @@ def build(system, params: dict, where: str) -> FaultForce:
 KIND = register(FaultKind(
     name="coupling_misalignment", code=CODE,
     summary="parallel + angular offset of the D1-D2 coupling: 2x LP forcing (Li & Yu 2001)",
-    params=PARAMS, build=build,
+    params=PARAMS, build=build, force=force,
     source="Li & Yu (2001) J. Sound Vib. 243(2); Xu & Marangoni (1994) J. Sound Vib. 176(5); "
            "Gibbons (1976)",
     signature="2xLP line, forward, growing with speed squared; peaks where 2xLP crosses a "

@@ -11,7 +11,7 @@ and a `build(system, params, where)` that returns a `FaultForce`:
 * ``state_size``: floats of internal state the force function may keep
   (e.g. a contact flag), zero at the start;
 * ``stiff_rate``: sqrt(contact stiffness / effective mass), rad/s, of a stiff
-  contact; the integrator sub-steps so that stiff_rate · step <= 0.2.
+  contact; the integrator sub-steps so that stiff_rate · step <= 0.02.
 
 The force itself is a numba function of the kind's module,
 
@@ -54,6 +54,7 @@ class FaultKind:
     source: str = ""
     signature: str = ""
     validate: Callable[[dict, str], None] | None = None
+    force: Callable | None = None              # the module's njit force (for references)
 
     def check(self, params: dict, where: str) -> None:
         if self.validate is not None:

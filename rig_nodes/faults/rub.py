@@ -10,7 +10,7 @@ displacement from the casing centre and r = |e|, contact when r > δ:
 (penalty contact of stiffness k_c and Coulomb friction μ; the friction is
 taken against the spin: the surface speed Ω R of a rotor spinning from +y to
 +z exceeds the whirl speed at the contact, so the sliding direction is +t.)
-The contact is integrated with sub-steps (sqrt(k_c/m) Δt/substeps <= 0.2,
+The contact is integrated with sub-steps (sqrt(k_c/m) Δt/substeps <= 0.02,
 m the effective mass at the point).
 A casing offset from the rotor centre gives a partial rub (contact over part
 of each revolution); with no offset and a whirl larger than the clearance
@@ -84,7 +84,7 @@ KIND = register(FaultKind(
     name="rub", code=CODE,
     summary="disc or probe plane against the casing: clearance, contact stiffness, friction "
             "(partial and full annular rub)",
-    params=PARAMS, build=build,
+    params=PARAMS, build=build, force=force,
     source="Muszynska (1989) Shock Vib. Digest 21(3); Beatty (1985) J. Vib. Acoust. 107; "
            "Choy & Padovan (1987) J. Sound Vib. 113(3)",
     signature="super-harmonics 2x, 3x; 1/2x near twice a critical speed (partial rub); "

@@ -61,7 +61,7 @@ def build(system, params: dict, where: str) -> FaultForce:
 KIND = register(FaultKind(
     name="unbalance_change", code=CODE,
     summary="step change of unbalance on a disc at start_s (blade loss), with its transient",
-    params=PARAMS, build=build,
+    params=PARAMS, build=build, force=force,
     source="sudden unbalance (blade loss), e.g. Sinha (2004) J. Sound Vib. 273; API 684",
     signature="1x amplitude/phase step of the disc's shaft order at start_s; transient at "
               "the natural frequencies"))

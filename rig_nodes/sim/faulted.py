@@ -16,7 +16,7 @@ By superposition q = q_lin + q_f:
   integrated by the exponential Adams-Bashforth scheme of order 2 (Cox &
   Matthews 2002, "Exponential time differencing for stiff systems", J. Comput.
   Phys. 176): the linear part exactly, the force as a line through its last two
-  values; sub-steps (h = Δt/s) when a contact is stiff (stiff_rate · h <= 0.2).
+  values; sub-steps (h = Δt/s) when a contact is stiff (stiff_rate · h <= 0.02).
   The forces see u = u_lin + u_f: u_lin at the fault points from the linear
   kernel's modal history plus the quasi-static residual of its truncated modes.
 
@@ -42,7 +42,7 @@ FAULT_MODES_HZ = 5000.0
 #: Keep every mode up to this many DOFs (the lumped model has 16).
 ALL_MODES_UP_TO_DOF = 64
 MAX_SUBSTEPS = 64
-STIFF_STEP = 0.2          # largest stiff_rate × sub-step
+STIFF_STEP = 0.02         # largest stiff_rate × sub-step (the kink of a contact: first order)
 #: Below this (m, RMS over the fault coordinates) a fault response has died away.
 QUIET_M = 1e-15
 
