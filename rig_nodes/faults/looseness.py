@@ -38,11 +38,11 @@ from rig_nodes.model.elements import GroundSupport
 
 CODE = 4
 PARAMS = (
-    Param("support", "", "B1", "ground support that has come loose"),
-    Param("gap_um", "um", 50.0, "gap δ before the support spring takes load", 0.1, 5000.0),
+    Param("support", "", "B5", "ground support that has come loose"),
+    Param("gap_um", "um", 10.0, "gap δ before the support spring takes load", 0.1, 5000.0),
     Param("stiffness_ratio", "1", 0.05, "stiffness inside the gap / support stiffness", 0.0,
           1.0),
-    Param("preload_n", "N", 200.0, "side load on the rotor at the support", 0.0, 1.0e5),
+    Param("preload_n", "N", 20.0, "side load on the rotor at the support", 0.0, 1.0e5),
     Param("preload_angle_deg", "deg", -90.0, "direction of the side load, from +y (-90: -z)",
           -360.0, 360.0),
 )

@@ -42,10 +42,11 @@ from rig_nodes.faults.spec import Param
 CODE = 3
 PARAMS = (
     Param("at", "", "D2", "disc or probe plane (probe:D2) that touches the casing"),
-    Param("clearance_um", "um", 100.0, "radial clearance δ to the casing", 1.0, 10000.0),
+    Param("clearance_um", "um", 30.0, "radial clearance δ to the casing", 1.0, 10000.0),
     Param("stiffness_n_per_m", "N/m", 2.0e6, "contact stiffness k_c", 1.0e3, 1.0e9),
     Param("friction", "1", 0.1, "Coulomb friction coefficient μ", 0.0, 1.0),
-    Param("offset_um", "um", 0.0, "casing centre offset from the bearing line (partial rub)",
+    Param("offset_um", "um", 25.0, "casing centre offset from the bearing line (partial rub; "
+          "0: concentric, full annular rub once the whirl exceeds the clearance)",
           0.0, 10000.0),
     Param("offset_angle_deg", "deg", 0.0, "direction of the casing offset, from +y", -360.0,
           360.0),

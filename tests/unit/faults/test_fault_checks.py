@@ -24,9 +24,9 @@ CASES = {
     "unbalance_change": "unbalance_change:disc=D1,amount_g_mm=150,phase_deg=30",
     "coupling_misalignment": "coupling_misalignment:parallel_um=200",
     # clearance below the 1x orbit at D2: contact every revolution, super-harmonics
-    "rub": "rub:at=D2,clearance_um=20,friction=0.2",
+    "rub": "rub:at=D2,clearance_um=20,offset_um=0,friction=0.2",
     # gap smaller than the side-load deflection at B1: the spring opens and closes
-    "support_looseness": "support_looseness:support=B2,gap_um=5,preload_n=3000",
+    "support_looseness": "support_looseness:support=B2,gap_um=5,preload_n=3000",  # B2: 1x crosses the kink
 }
 
 

@@ -33,7 +33,7 @@ def test_no_active_fault_is_bit_identical(lumped_default):
     the linear kernel alone runs, sample for sample (noise and rebases included)."""
     system, unbalances = lumped_default
     plain = run_blocks(system, unbalances)
-    later = run_blocks(system, unbalances, [parse_fault("rub:clearance_um=5@100")])
+    later = run_blocks(system, unbalances, [parse_fault("rub:clearance_um=5,offset_um=0@100")])
     cleared = run_blocks(system, unbalances, [parse_fault("coupling_misalignment@0.5")],
                          after=lambda sim: sim.set_faults([]))
     empty = run_blocks(system, unbalances, [])
