@@ -59,6 +59,10 @@ launch:
     name: seed
     default: "0"
     description: seed of the probe noise and runout (same seed, same run)
+- arg:
+    name: faults
+    default: ""
+    description: faults of the simulator, KIND[:key=value,...][@START[-END]] separated by ; (docs/faults.md)
 - let:
     name: config
     value: $(find-pkg-share rig_bringup)/config
@@ -105,6 +109,7 @@ launch:
     - {name: rotor_config, value: $(var rotor_config)}
     - {name: duration_s, value: $(var duration)}
     - {name: seed, value: $(var seed)}
+    - {name: faults, value: $(var faults)}
     - {name: peers, value: $(var peers)}
     # A run with an end (schedule or duration) ends the launch when the simulator is done.
     on_exit: shutdown

@@ -24,4 +24,5 @@
     probe_runout_um_0pk: 0.0       # electrical runout, 1x and 2x of the probe's shaft, um 0-pk each
     seed: 0                        # noise / runout seed (same seed, same run)
     modal_cutoff_hz: 600.0         # modes above respond quasi-statically (0 = integrate all)
+    faults: ""                     # KIND[:key=value,...][@START[-END]] separated by ; (docs/faults.md; rig faults)
     rebase_speed_step_rpm: 15.0    # re-diagonalise the gyroscopic system after this speed change, r/min

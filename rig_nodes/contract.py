@@ -26,6 +26,9 @@ SINK_NODES = (RECORDER, RERUN_BRIDGE)
 #: (std_msgs/String, reliable, transient local: late joiners get it too).
 READY_TOPIC = f"{NAMESPACE}/ready"
 READY_TYPE = "std_msgs/msg/String"
+#: The simulator's service to add, change and clear faults (rig_interfaces/srv/SetFaults).
+SET_FAULTS_SERVICE = f"{NAMESPACE}/set_faults"
+SET_FAULTS_TYPE = "rig_interfaces/srv/SetFaults"
 
 
 @dataclass(frozen=True)
@@ -56,6 +59,9 @@ WIRING = (
     TopicWiring("/clock", "rosgraph_msgs/msg/Clock", (SIMULATOR,), (RECORDER,)),
     TopicWiring(rig_name("order_tracks"), "rig_interfaces/msg/OrderTrackArray", (ANALYZER,),
                 (RECORDER, RERUN_BRIDGE)),
+    # The fault labels (rig_nodes/faults/labels.py): latched, so the bag has them from the
+    # start and a late subscriber gets the current set.
+    TopicWiring(rig_name("faults"), "std_msgs/msg/String", (SIMULATOR,), (RECORDER,)),
     TopicWiring(rig_name("speed_setpoint"), "sensor_msgs/msg/JointState", (SPEED_COMMAND,),
                 (SIMULATOR, RECORDER)),
     TopicWiring(rig_name("schedule_state"), "rig_interfaces/msg/ScheduleState", (SPEED_COMMAND,),

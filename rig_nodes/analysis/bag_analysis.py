@@ -84,6 +84,7 @@ class BagAnalysis:
     warnings: list[str] = field(default_factory=list)
     files: dict[str, Path] = field(default_factory=dict)
     rejected_peaks: list[CriticalSpeed] = field(default_factory=list)   # and why (reasons)
+    faults: dict[str, Any] = field(default_factory=dict)   # the bag's fault labels (/rig/faults)
 
     # -- summary ---------------------------------------------------------------------------
     def critical_speed_dicts(self) -> list[dict[str, Any]]:
@@ -102,7 +103,7 @@ class BagAnalysis:
     def to_dict(self) -> dict[str, Any]:
         rec, res = self.record, self.result
         peak = {}
-        for cv in bode_curves(res):
+        for cv in bode_curves(res, list(res.orders)):    # every tracked order (2x: faults)
             key = f"{cv.order.name} {cv.channel}"
             good = cv.quality == 0
             amp = cv.amplitude_0pk[good] if good.any() else np.zeros(1)
@@ -142,6 +143,8 @@ class BagAnalysis:
                                for c in self.rejected_peaks],
             "rejection_reasons": REJECTIONS,
             "peak_response": peak,
+            "faults": self.faults.get("faults", []),
+            "fault_labels": self.faults.get("history", []),
             "files": {k: p.name for k, p in self.files.items()},
             "warnings": list(self.warnings),
         })
@@ -172,6 +175,11 @@ class BagAnalysis:
         lines.append("r/min of the order's shaft; amplitudes 0-pk and pk-pk; AF = API 684 "
                      "amplification factor; dphase = change of the Bently phase lag between "
                      "the half-power points, deg; margin = API 684 separation margin")
+        for f in self.faults.get("faults", []):
+            end = "" if f.get("end_s") is None else f"-{f['end_s']:g}"
+            lines.append(f"fault {f.get('id')}: {f.get('kind')} from {f.get('start_s', 0):g}{end} "
+                         f"s{'' if f.get('acted') else ' (never acted)'}: "
+                         + ", ".join(f"{k}={val}" for k, val in f.get("params", {}).items()))
         lines += [f"warning: {w}" for w in self.warnings]
         return "\n".join(lines)
 
@@ -292,6 +300,8 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
     analysis = BagAnalysis(Path(bag_path), record, result, criticals, ranges, source,
                            record.warnings + notes + notes_track + rejection_notes(rejected),
                            rejected_peaks=rejected)
+    from rig_nodes.faults.labels import read_fault_labels
+    analysis.faults = read_fault_labels(bag_path)
     if output_dir is not None:
         analysis.write(output_dir, plots=plots)
     return analysis

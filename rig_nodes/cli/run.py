@@ -23,6 +23,9 @@ def register(sub):
     p.add_argument("--bag", help="bag folder to create (default bags/run_<date>-<time>)")
     p.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID (default: the environment's, "
                                                  "else one derived from the pid)")
+    p.add_argument("--fault", action="append", default=[], metavar="SPEC",
+                   help="a fault, KIND[:key=value,...][@START[-END]] (repeatable; `rig faults` "
+                        "lists kinds and parameters, docs/faults.md)")
     p.add_argument("--json", action="store_true",
                    help="end with a JSON object (report_dir, bag, rrd, critical_speeds)")
     p.set_defaults(func=run)
@@ -37,7 +40,9 @@ def run(args):
     from rig_nodes.run.orchestrate import RunInterrupted, RunOptions, run_rig
     if args.viewer:
         require_display("--viewer")
-    opts = RunOptions(
+    from rig_nodes.faults import parse_fault
+    faults = [parse_fault(text, f"--fault[{i}]") for i, text in enumerate(args.fault)]
+    opts = RunOptions(faults=faults,
         schedule=args.schedule, rotor_config=args.config, model=args.model,
         # At most a day of sim time, as a schedule (rig_nodes/schedule/bounds.py).
         duration_s=v.number("--duration", args.duration, low=0.0, high=86400.0, unit="s"),

@@ -47,3 +47,26 @@ def decode_fault_labels(raw: bytes, what: str = "/rig/faults") -> dict:
     if not isinstance(data, dict) or not isinstance(data.get("faults"), list):
         raise RigError(f"{what}.data = {text[:80]!r}: must be {{t, faults: [...]}}")
     return data
+
+
+def read_fault_labels(bag_path) -> dict:
+    """What a bag says about its faults: every label message (``history``) and the
+    faults that were set during the run (``faults``: each id with its last parameters,
+    start and end, and whether it ever acted). A bag without /rig/faults: none."""
+    from rig_nodes.bag import BagReader
+    history, faults = [], {}
+    with BagReader(bag_path) as reader:
+        if FAULTS_TOPIC not in reader.topics:
+            return {"faults": [], "history": []}
+        for msg in reader.messages([FAULTS_TOPIC]):
+            try:
+                data = decode_fault_labels(msg.data)
+            except RigError:
+                continue
+            history.append(data)
+            for f in data["faults"]:
+                if isinstance(f, dict) and "id" in f:
+                    acted = faults.get(f["id"], {}).get("acted", False) or bool(f.get("active"))
+                    faults[f["id"]] = {**{k: val for k, val in f.items() if k != "active"},
+                                       "acted": acted}
+    return {"faults": list(faults.values()), "history": history}

@@ -18,8 +18,10 @@ Chaos Solitons Fractals 5(9) 1683-1704; Ehrich, F.F. (1988) "High order
 subharmonic response of high speed rotors in bearing clearance", J. Vib.
 Acoust. 110 9-16.
 The kink is integrated with sub-steps (sqrt((k_s − k_r)/m) Δt/substeps <= 0.02).
-Signature: harmonics 2x, 3x (the kinked spring) and, running near twice a
-critical speed, a 1/2x sub-harmonic.
+Signature: harmonics 2x, 3x (the kinked spring) while the 1x orbit opens and
+closes the gap. The literature's 1/2x sub-harmonic near twice a critical speed
+needs a stiffness jump large against the rest of the rotor; with the default
+rotor's supports a scan of 6400..8400 r/min LP did not show it (docs/faults.md).
 """
 
 from __future__ import annotations
@@ -88,4 +90,6 @@ KIND = register(FaultKind(
     params=PARAMS, build=build, force=force,
     source="Goldman & Muszynska (1991) ASME DE-35; Muszynska & Goldman (1995) Chaos Solitons "
            "Fractals 5(9); Ehrich (1988) J. Vib. Acoust. 110",
-    signature="harmonics 2x, 3x; 1/2x sub-harmonic near twice a critical speed"))
+    signature="harmonics 2x, 3x while the orbit opens and closes the gap; the literature's "
+              "1/2x near twice a critical needs a stiffness jump the default rotor's soft "
+              "supports do not give (docs/faults.md)"))

@@ -16,8 +16,11 @@ def register(kind: FaultKind) -> FaultKind:
 
 def _load() -> None:
     # Each kind's module registers itself on import (13c: add yours here).
-    from rig_nodes.faults import (looseness, misalignment, rub,  # noqa: F401
-                                  unbalance_change)
+    # (the order of the issue: `rig faults` lists them so)
+    from rig_nodes.faults import unbalance_change  # noqa: F401
+    from rig_nodes.faults import misalignment  # noqa: F401
+    from rig_nodes.faults import rub  # noqa: F401
+    from rig_nodes.faults import looseness  # noqa: F401
 
 
 _load()

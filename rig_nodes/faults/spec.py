@@ -100,10 +100,13 @@ class FaultSpec:
 
     def label(self) -> str:
         """The --fault text that gives this fault back (parse_fault(label()) == self)."""
-        params = ",".join(f"{k}={val:g}" if isinstance(val, float) else f"{k}={val}"
+        params = ",".join(f"{k}={val!r}" if isinstance(val, float) else f"{k}={val}"
                           for k, val in self.params.items())
-        when = "" if not self.start_s and self.end_s is None else f"@{self.start_s:g}" + (
-            "" if self.end_s is None else f"-{self.end_s:g}")
+
+        def t(x: float) -> str:           # no exponent: '-' separates START-END
+            return f"{x:.9f}".rstrip("0").rstrip(".")
+        when = "" if not self.start_s and self.end_s is None else f"@{t(self.start_s)}" + (
+            "" if self.end_s is None else f"-{t(self.end_s)}")
         return self.kind + (f":{params}" if params else "") + when
 
 

@@ -8,8 +8,11 @@ Publishes (names relative to the node namespace, ``/rig`` by default):
   keyphasor       rig_interfaces/KeyphasorEvents  once-per-rev times per shaft
   /clock          rosgraph_msgs/Clock          sim time (end of each block)
   /diagnostics    diagnostic_msgs/DiagnosticArray  health, real-time factor, rejects
+  faults          std_msgs/String (JSON)       the fault labels, latched (rig_nodes/faults/labels.py)
 Takes:
   speed_setpoint  sensor_msgs/JointState       names lp/hp, velocity rad/s
+Serves:
+  set_faults      rig_interfaces/SetFaults     add / change / clear faults (docs/faults.md)
 
 Pacing: ``realtime: true`` keeps sim time with the wall clock (× realtime_rate);
 ``realtime: false`` runs as fast as reliable subscribers acknowledge (batch,
@@ -40,11 +43,16 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  #
 from rclpy.node import Node  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy  # noqa: E402
 from rig_interfaces.msg import KeyphasorEvents, SampleBlock  # noqa: E402
+from rig_interfaces.srv import SetFaults  # noqa: E402
+from rclpy.qos import DurabilityPolicy  # noqa: E402
+from std_msgs.msg import String  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
 from rig_nodes import validation as v  # noqa: E402
 from rig_nodes.errors import RigError  # noqa: E402
+from rig_nodes.faults.book import FaultBook, parse_fault_list  # noqa: E402
+from rig_nodes.faults.labels import encode_fault_labels, labels_json  # noqa: E402
 from rig_nodes.model.config import load_rotor_config  # noqa: E402
 from rig_nodes.model.modal import RAD_S_PER_RPM  # noqa: E402
 from rig_nodes.model.registry import build_model, model_names  # noqa: E402
@@ -73,11 +81,16 @@ NODE_PARAMS = {
     "subscriber_timeout_s": 30.0,  # ... but start anyway after this long (with a warning)
     "peers": "",               # the rig nodes launched with it: wait until wired up with them
     "diagnostics_period_s": 1.0,
+    "faults": "",              # KIND[:key=value,...][@START[-END]]; ... (docs/faults.md)
 }
 # Reliable with room for a burst: in batch mode the node waits for acks every
 # ack_every_blocks, so a block is never overwritten before it was delivered.
 DATA_QOS = QoSProfile(depth=400, reliability=ReliabilityPolicy.RELIABLE,
                       history=HistoryPolicy.KEEP_LAST)
+# The fault labels: the latest set, kept for late joiners (rig_nodes/faults/labels.py).
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         history=HistoryPolicy.KEEP_LAST,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def stamp(t: float) -> Time:
@@ -96,11 +109,16 @@ class SimulatorNode(Node):
         p = self._node_params({k: raw[k] for k in NODE_PARAMS})
         rotor_cfg = load_rotor_config(p["rotor_config"] or None)
         self.system = build_model(p["model"], rotor_cfg)
-        self.sim = Simulator(self.system, default_unbalances(rotor_cfg), self.cfg)
         self.schedule = None
         if p["schedule"]:
             from rig_nodes.schedule import load_schedule
             self.schedule = load_schedule(p["schedule"])
+        # Faults: the schedule's faults: list, then the `faults` parameter (rig run --fault).
+        self.book = FaultBook([*(self.schedule.faults if self.schedule else ()),
+                               *parse_fault_list(p["faults"])])
+        self.sim = Simulator(self.system, default_unbalances(rotor_cfg), self.cfg)
+        self.sim.set_faults(self.book.specs, self.book.ids)
+        self.labels: list[dict] | None = None
         self.p = p
         self.max_speed = p["max_speed_rpm"] * RAD_S_PER_RPM
         self.end_time = drive.end_time(p["duration_s"], self.schedule, p["schedule_tail_s"])
@@ -112,6 +130,8 @@ class SimulatorNode(Node):
         # Flow-controlled like the data (wait_for_subscribers): a recorder keeps every tick.
         self.clock_pub = self.create_publisher(Clock, "/clock", DATA_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.faults_pub = self.create_publisher(String, "faults", LATCHED_QOS)
+        self.create_service(SetFaults, "set_faults", self._on_set_faults)
         setpoint_sub = self.create_subscription(JointState, "speed_setpoint", self._on_setpoint,
                                                 10)
         self.readiness = Readiness(self, p["peers"], {
@@ -119,6 +139,7 @@ class SimulatorNode(Node):
             self.resolve_topic_name("shafts"): self.joint_pub,
             self.resolve_topic_name("keyphasor"): self.kp_pub,
             "/clock": self.clock_pub,
+            self.resolve_topic_name("faults"): self.faults_pub,
             self.resolve_topic_name("speed_setpoint"): setpoint_sub})
         self.channels = {
             "probes": ([c.name for c in self.system.probe_channels], ["um"] * len(self.system.probe_channels)),
@@ -167,6 +188,8 @@ class SimulatorNode(Node):
                                         integer=True)
         p["subscriber_timeout_s"] = v.number("subscriber_timeout_s", p["subscriber_timeout_s"],
                                              low=0.0, high=3600.0, unit="s")
+        if not isinstance(p["faults"], str):
+            raise v.fail("faults", p["faults"], "must be a string of fault specs separated by ;")
         if not isinstance(p["peers"], str):
             raise v.fail("peers", p["peers"], "must be a string of rig node names")
         return p
@@ -230,6 +253,35 @@ class SimulatorNode(Node):
                                 unit="rad/s"))
         return out[0], out[1]
 
+    def _on_set_faults(self, request, response):
+        """Add / change / clear faults; a refusal names the field, the value and the range.
+        Takes effect from the next block (a fault with a later START from then on)."""
+        with self.lock:
+            try:
+                specs, ids = self.book.proposal(request.action, request.id, request.spec,
+                                                self.sim.time)
+                self.sim.set_faults(specs, ids)
+            except RigError as exc:
+                response.accepted = False
+                response.message = str(exc)
+                self.get_logger().error(f"set_faults refused: {exc}")
+            else:
+                self.book.commit(specs, ids)
+                response.accepted = True
+                response.message = f"{request.action}: {len(specs)} fault(s) set"
+                self.get_logger().info(f"set_faults {request.action} {request.id or ''} "
+                                       f"{request.spec}: accepted")
+                self._publish_labels(force=True)
+            response.faults = labels_json(self.sim.fault_labels(), self.sim.time)
+        return response
+
+    def _publish_labels(self, force: bool = False) -> None:
+        """The fault labels, when they changed (a fault started or ended) or when told."""
+        labels = self.sim.fault_labels()
+        if force or labels != self.labels:
+            self.labels = labels
+            self.faults_pub.publish(encode_fault_labels(labels, self.sim.time))
+
     # --- the loop --------------------------------------------------------------------
     def step(self) -> bool:
         """Simulate and publish one block; False when the run is over."""
@@ -239,7 +291,8 @@ class SimulatorNode(Node):
         setpoints = drive.block_setpoints(self.schedule, self.sim.time, n, self.cfg.dt)
         with self.lock:
             block = self.sim.run(n, setpoints)
-        self._publish(block)
+            self._publish(block)
+            self._publish_labels()
         return True
 
     def _publish(self, block) -> None:
@@ -306,6 +359,7 @@ class SimulatorNode(Node):
 
 def run(node: SimulatorNode) -> None:
     node.wait_for_audience()
+    node._publish_labels(force=True)
     node.wall_start, node.sim_start = time.monotonic(), node.sim.time
     blocks = 0
     try:

@@ -52,6 +52,7 @@ class RunOptions:
     report_dir: Path | None = None
     bag: Path | None = None
     domain_id: int | None = None
+    faults: list = field(default_factory=list)    # FaultSpec (rig run --fault), checked
 
 
 @dataclass
@@ -224,6 +225,7 @@ def run_rig(opts: RunOptions, stream=sys.stdout) -> RunResult:
     from rig_nodes.launch import read_launch_file
     from rig_nodes.model.config import load_rotor_config
     from rig_nodes.model.registry import build_model
+    from rig_nodes.faults.spec import check_faults
     from rig_nodes.schedule import load_schedule
 
     wall0 = time.monotonic()
@@ -251,7 +253,8 @@ def run_rig(opts: RunOptions, stream=sys.stdout) -> RunResult:
         # setpoints, so the speed node would only cost start-up time.
         "speed_command": "false",
         "rotor_config": str(Path(opts.rotor_config).resolve()) if opts.rotor_config else "",
-        "duration": f"{duration:g}", "seed": str(opts.seed)})
+        "duration": f"{duration:g}", "seed": str(opts.seed),
+        "faults": ";".join(f.label() for f in check_faults(list(opts.faults), "--fault"))})
     log_path = report_dir / "rig.log"
     _say(f"rig run {name}: schedule {schedule.label}, {sim_seconds:.0f} s of sim time, "
          f"{opts.model} model, ROS_DOMAIN_ID={domain}; node logs in {log_path}", stream)

@@ -52,7 +52,7 @@ def test_argument_defaults_are_the_parameter_files_values(rig):
     overrides = {p.name: p.value for p in simulator.params if isinstance(p, ParamValue)
                  if p.name != "peers"}
     assert set(overrides) == {"schedule", "realtime", "model", "rotor_config", "duration_s",
-                              "seed"}
+                              "seed", "faults"}
     assert overrides == {name: from_file[name] for name in overrides}
     # The parameter file comes first, so the launch arguments win over it.
     assert isinstance(simulator.params[0], ParamFile)
@@ -64,7 +64,7 @@ def test_launch_arguments_reach_the_simulator(tmp_path):
     sim = {p.name: p.value for p in description.process("simulator").node.params
            if isinstance(p, ParamValue)}
     assert sim == {"schedule": "runup", "realtime": False, "model": "lumped",
-                   "rotor_config": "", "duration_s": 0.0, "seed": 0,
+                   "rotor_config": "", "duration_s": 0.0, "seed": 0, "faults": "",
                    "peers": "simulator speed_command analyzer recorder rerun_bridge"}
     recorder = description.process("recorder")
     assert recorder.node.params[0] == ParamValue("output", str(tmp_path / "run1"),
@@ -112,7 +112,8 @@ def test_dry_run_prints_every_command_line(capsys):
     assert (" -m rig_nodes.nodes.simulator --ros-args -r __node:=simulator -r __ns:=/rig "
             f"--params-file {CONFIG_DIR / 'simulator.yaml'} -p 'schedule:=\"\"' "
             "-p realtime:=true -p model:=lumped -p 'rotor_config:=\"\"' -p duration_s:=0.0 "
-            "-p seed:=0 -p 'peers:=simulator speed_command analyzer recorder'") \
+            "-p seed:=0 -p 'faults:=\"\"' -p 'peers:=simulator speed_command analyzer "
+            "recorder'") \
         in commands["simulator"]
     problems = read_launch_file(RIG_FILE, {"viz": "false"}).problems()
     assert code == (2 if problems else 0)

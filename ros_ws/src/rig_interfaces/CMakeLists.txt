@@ -18,6 +18,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/OrderTrack.msg"
   "msg/OrderTrackArray.msg"
   "msg/ScheduleState.msg"
+  "srv/SetFaults.srv"
   "action/RunSchedule.action"
   DEPENDENCIES std_msgs action_msgs
 )
