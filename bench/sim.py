@@ -4,6 +4,10 @@ Core: simulated seconds per wall second of `Simulator.run` in blocks of the
 node's default size, during the default run-up (so the gyroscopic re-bases
 are included), probes and bearing forces on. Goal >= 200x real time.
 
+Faults: the same core run with each fault kind active alone from t = 0 with its
+defaults (`sim_core_rtf_20khz_<kind>`, goal >= 50x real time on the lumped model;
+`--faults` prints only these).
+
 Node: the simulation node in batch mode (everyone on sim time, flow control by
 acknowledgements) publishing the same run-up to a subscriber in another
 process, which counts blocks by sequence number. Goal >= 50x real time without
@@ -24,8 +28,12 @@ SIM_SECONDS = 30.0
 TOPICS = ("probes", "bearing_forces", "shaft_block")
 
 
-def core_rtf() -> float:
+def core_rtf(fault: str | None = None) -> float:
+    """Simulated s per wall s of the core over the run-up; `fault`: that kind active alone
+    from t = 0 with its defaults (the fault integrator, rig_nodes/sim/faulted.py)."""
     import numpy as np
+
+    from rig_nodes.faults import parse_fault
 
     from rig_nodes.model import build_lumped, default_unbalances, load_rotor_config
     from rig_nodes.schedule import load_schedule
@@ -35,7 +43,8 @@ def core_rtf() -> float:
     system = build_lumped(cfg)
     sched = load_schedule("runup")
     sc = SimConfig()
-    sim = Simulator(system, default_unbalances(cfg), sc)
+    sim = Simulator(system, default_unbalances(cfg), sc,
+                    faults=[parse_fault(fault)] if fault else None)
     n = sc.block_size
     frac = np.arange(n)[:, None] / n
     sim.run(n)                                   # compile / warm caches
@@ -45,7 +54,8 @@ def core_rtf() -> float:
         a, b = np.array(sched.setpoint(sim.time)), np.array(sched.setpoint(sim.time + n * sc.dt))
         sim.run(n, a + (b - a) * frac)
     wall = time.perf_counter() - t0
-    print(f"core: {blocks * n * sc.dt:.1f} s simulated in {wall:.3f} s, {sim.rebases} rebases")
+    print(f"core{' with ' + fault if fault else ''}: {blocks * n * sc.dt:.1f} s simulated in "
+          f"{wall:.3f} s, {sim.rebases} rebases")
     return blocks * n * sc.dt / wall
 
 
@@ -134,10 +144,37 @@ def node_rtf() -> tuple[float, int]:
     return SIM_SECONDS / data["wall"], dropped
 
 
+def fault_figures() -> dict[str, float]:
+    """sim_core_rtf_20khz_<kind> for each fault kind active alone (goal >= 50x, lumped)."""
+    from rig_nodes.faults import KINDS
+    return {f"sim_core_rtf_20khz_{kind}": core_rtf(kind) for kind in KINDS}
+
+
+def fault_figures_one_core() -> dict[str, float]:
+    """fault_figures() in a child process with BLAS on one thread: the goal is per core."""
+    import json
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
+           "MKL_NUM_THREADS": "1"}
+    out = subprocess.run([sys.executable, __file__, "--faults-json"], env=env,
+                         capture_output=True, text=True, timeout=1800, check=True)
+    print(out.stderr, end="", file=sys.stderr)
+    lines = out.stdout.strip().splitlines()
+    print("\n".join(lines[:-1]))
+    return json.loads(lines[-1])
+
+
 def main():
+    if "--faults-json" in sys.argv[1:]:
+        import json
+        print(json.dumps(fault_figures()))
+        return
+    if "--faults" in sys.argv[1:]:             # only the fault figures (no ROS)
+        print_figures(fault_figures_one_core())
+        return
     core = core_rtf()
+    faults = fault_figures_one_core()
     node, dropped = node_rtf()
-    print_figures({"sim_core_rtf_20khz": core, "sim_node_rtf_20khz": node,
+    print_figures({"sim_core_rtf_20khz": core, **faults, "sim_node_rtf_20khz": node,
                    "sim_node_dropped_blocks": dropped})
 
 

@@ -60,7 +60,8 @@ def build(system, params: dict, where: str) -> FaultForce:
     offset = params["parallel_um"] * 1e-6 + 0.5 * coupling_length(system) * math.tan(
         math.radians(params["angular_deg"]))
     return FaultForce(rows, np.array([offset, math.radians(params["direction_deg"]),
-                                      params["coupling_mass_kg"] * offset]))
+                                      params["coupling_mass_kg"] * offset]),
+                      uses_displacement=False)
 
 
 KIND = register(FaultKind(

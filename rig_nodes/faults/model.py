@@ -11,7 +11,9 @@ and a `build(system, params, where)` that returns a `FaultForce`:
 * ``state_size``: floats of internal state the force function may keep
   (e.g. a contact flag), zero at the start;
 * ``stiff_rate``: sqrt(contact stiffness / effective mass), rad/s, of a stiff
-  contact; the integrator sub-steps so that stiff_rate · step <= 0.02.
+  contact; the integrator sub-steps so that stiff_rate · step <= 0.02;
+* ``uses_displacement`` / ``uses_velocity``: whether the force reads u / v
+  (the integrator computes them only when some active fault does).
 
 The force itself is a numba function of the kind's module,
 
@@ -42,6 +44,8 @@ class FaultForce:
     values: np.ndarray
     state_size: int = 0
     stiff_rate: float = 0.0        # rad/s of the stiffest contact (sets the sub-steps)
+    uses_displacement: bool = True  # False: f depends on t, Ψ, Ω only (u is not computed)
+    uses_velocity: bool = False     # True: the force reads v (computed only then)
 
 
 @dataclass(frozen=True)

@@ -55,7 +55,8 @@ def build(system, params: dict, where: str) -> FaultForce:
     rotor = system.discs[name].rotor if name in system.discs else "LP"
     return FaultForce(rows, np.array([0.0 if rotor == "LP" else 1.0,
                                       params["amount_g_mm"] * 1e-6,
-                                      math.radians(params["phase_deg"])]))
+                                      math.radians(params["phase_deg"])]),
+                      uses_displacement=False)
 
 
 KIND = register(FaultKind(

@@ -31,16 +31,17 @@ def _dispatch(code, p, st, t, u, v, psi, omega, wdot, out):
 
 
 @njit(cache=True)
-def advance_faults(n, step0, dt, nsub, e_lam, p1, p2, eta, f_prev, phi_u, phi_v, bm, res,
-                   uv_lin, shaft, wdot, codes, offs, sizes, t_on, t_off, params, states,
-                   hist, fhist):
-    """n samples; eta (k,) complex and f_prev (m,), states (n_faults, s) modified in place."""
+def advance_faults(n, step0, dt, nsub, need_u, need_v, e_lam, p1, p2, eta, f_prev, phi_u,
+                   phi_v, bm, res, uv_lin, shaft, wdot, codes, offs, sizes, t_on, t_off,
+                   params, states, hist, fhist):
+    """n samples; eta (k,) complex and f_prev (m,), states (n_faults, s) modified in place.
+    need_u / need_v: some fault reads u / v (else they are left at zero)."""
     k = eta.shape[0]
     m = f_prev.shape[0]
     nf = codes.shape[0]
     h = dt / nsub
-    u = np.empty(m)
-    v = np.empty(m)
+    u = np.zeros(m)
+    v = np.zeros(m)
     f = np.zeros(m)
     psi = np.empty(2)
     om = np.empty(2)
@@ -63,17 +64,20 @@ def advance_faults(n, step0, dt, nsub, e_lam, p1, p2, eta, f_prev, phi_u, phi_v,
                 psi[r] = shaft[i, 2 * r] + (shaft[i, 2 * r + 1] + 0.5 * wdot[i, r] * tau) * tau
                 wd[r] = wdot[i, r]
             for row in range(m):
-                acc_u = uv_lin[i, row] + tau * uv_lin[i, m + row]
-                acc_v = uv_lin[i, m + row]
-                for j in range(k):
-                    e = eta[j]
-                    a, b = phi_u[row, j], phi_v[row, j]
-                    acc_u += a.real * e.real - a.imag * e.imag
-                    acc_v += b.real * e.real - b.imag * e.imag
-                for col in range(m):
-                    acc_u += res[row, col] * f_prev[col]
-                u[row] = acc_u
-                v[row] = acc_v
+                if need_u:
+                    acc_u = uv_lin[i, row] + tau * uv_lin[i, m + row]
+                    for j in range(k):
+                        a, e = phi_u[row, j], eta[j]
+                        acc_u += a.real * e.real - a.imag * e.imag
+                    for col in range(m):
+                        acc_u += res[row, col] * f_prev[col]
+                    u[row] = acc_u
+                if need_v:
+                    acc_v = uv_lin[i, m + row]
+                    for j in range(k):
+                        b, e = phi_v[row, j], eta[j]
+                        acc_v += b.real * e.real - b.imag * e.imag
+                    v[row] = acc_v
             f[:] = 0.0
             for q in range(nf):
                 if t_on[q] <= t < t_off[q]:
@@ -90,3 +94,30 @@ def advance_faults(n, step0, dt, nsub, e_lam, p1, p2, eta, f_prev, phi_u, phi_v,
                 f_prev[col] = f[col]
         for col in range(m):
             fhist[i, col] = f[col]
+
+
+@njit(cache=True)
+def add_outputs(hist, c_re, c_im, out):
+    """out[i, o] += Re(Σ_j c[o, j] hist[i, j]) (no BLAS: one core, no thread start-up)."""
+    n, k = hist.shape
+    n_out = out.shape[1]
+    for i in range(n):
+        for o in range(n_out):
+            acc = 0.0
+            for j in range(k):
+                h = hist[i, j]
+                acc += c_re[o, j] * h.real - c_im[o, j] * h.imag
+            out[i, o] += acc
+
+
+@njit(cache=True)
+def linear_inputs(history, gain, out):
+    """out = history @ gain (the linear response at the fault points), without BLAS."""
+    n, a = history.shape
+    b = gain.shape[1]
+    for i in range(n):
+        for col in range(b):
+            acc = 0.0
+            for j in range(a):
+                acc += history[i, j] * gain[j, col]
+            out[i, col] = acc

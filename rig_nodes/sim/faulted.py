@@ -35,7 +35,7 @@ import numpy as np
 from rig_nodes.faults.model import FaultForce
 from rig_nodes.faults.registry import KINDS
 from rig_nodes.faults.spec import FaultSpec, check_faults
-from rig_nodes.sim.fault_kernel import advance_faults
+from rig_nodes.sim.fault_kernel import add_outputs, advance_faults, linear_inputs
 
 #: Modes above this stay static in the fault basis of models too large to keep them all.
 FAULT_MODES_HZ = 5000.0
@@ -96,6 +96,8 @@ class FaultIntegrator:
         rate = max([f.stiff_rate for f in forces] + [0.0])
         self.substeps = int(min(MAX_SUBSTEPS, max(1, math.ceil(rate * self.sim.dt / STIFF_STEP))))
         self.f_prev = np.zeros(len(self.rows))
+        self.need_u = any(f.uses_displacement for f in forces)
+        self.need_v = any(f.uses_velocity for f in forces)
         self.x = x
         self._basis = None                 # coefficients for the new rows at the next call
 
@@ -146,14 +148,15 @@ class FaultIntegrator:
         else:
             self.res = np.zeros((len(r), len(r)))
             self.res_out = None
-        self.c_out = (ops.out_map @ self.right) * self.weight               # (n_out, k)
+        c_out = (ops.out_map @ self.right) * self.weight                    # (n_out, k)
+        self.c_re, self.c_im = np.ascontiguousarray(c_out.real), np.ascontiguousarray(c_out.imag)
         # The linear response at the fault points: the kept modes' share from the linear
         # kernel's modal history, the truncated modes' from their harmonic residual.
         rx = np.zeros((2 * len(r), 2 * n))
         rx[:len(r), :n] = r
         rx[len(r):, n:] = r
         c = (rx @ b.right) * b.weight
-        self.lin_gain = np.vstack([c.real.T, -c.imag.T])
+        self.lin_gain = np.ascontiguousarray(np.vstack([c.real.T, -c.imag.T]))
         trunc = np.nonzero(np.abs(lam) > (math.inf if b.trunc_lam.size == 0 else
                                           np.abs(b.trunc_lam).min() * (1 - 1e-12)))[0]
         self.trunc_lam = lam[trunc]
@@ -169,10 +172,12 @@ class FaultIntegrator:
         if self._basis is not b:
             self._prepare(b)
         m = len(self.rows)
-        uv_lin = history[:n] @ self.lin_gain if m else np.zeros((n, 0))
+        uv_lin = np.zeros((n, 2 * m))
+        if self.need_u or self.need_v:
+            linear_inputs(history[:n], self.lin_gain, uv_lin)
         omega_next = np.vstack([shaft[1:n, [1, 3]], self.sim.omega[None, :]])
         wdot = (omega_next - shaft[:n, [1, 3]]) / self.sim.dt
-        if self.trunc_lam.size and m:
+        if self.trunc_lam.size and m and (self.need_u or self.need_v):
             for rotor in range(2):
                 om, psi = shaft[:n, 2 * rotor + 1], shaft[:n, 2 * rotor]
                 w = (om**2 - 1j * wdot[:, rotor]) * np.exp(1j * psi)
@@ -180,12 +185,13 @@ class FaultIntegrator:
                 uv_lin += np.real(w[:, None] * coef[None, :])
         hist = np.empty((n, len(self.eta)), dtype=complex)
         fhist = np.empty((n, m))
-        advance_faults(n, step0, self.sim.dt, self.substeps, self.e_lam, self.p1, self.p2,
+        advance_faults(n, step0, self.sim.dt, self.substeps, self.need_u, self.need_v,
+                       self.e_lam, self.p1, self.p2,
                        self.eta, self.f_prev, self.phi_u, self.phi_v, self.bm, self.res,
-                       np.ascontiguousarray(uv_lin), np.ascontiguousarray(shaft[:n]),
+                       uv_lin, np.ascontiguousarray(shaft[:n]),
                        np.ascontiguousarray(wdot), self.codes, self.offs, self.sizes, self.t_on,
                        self.t_off, self.params, self.states, hist, fhist)
-        out[:n] += np.real(hist @ self.c_out.T)
+        add_outputs(hist, self.c_re, self.c_im, out[:n])
         if self.res_out is not None:
             out[:n] += fhist @ self.res_out.T
 

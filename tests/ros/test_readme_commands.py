@@ -261,6 +261,15 @@ COMMANDS: dict[str, How] = {
     "rig view BAG [-o run.rrd] [--spawn]": How(
         Kind.RUNS, omit=("--spawn",), why="--spawn opens the Rerun viewer: not headless",
         check=check_view),
+    # Faults
+    "rig faults [--json]": How(Kind.RUNS, check=printed("coupling_misalignment", "rub")),
+    "rig simulate --schedule dwell_steps --duration 30 --fault coupling_misalignment --bag "
+    "bags/mis": How(Kind.LONG_RUNNING, "writes bags/mis in the repository; tests/unit/run/"
+                    "test_offline_simulate.py and test_misalignment_done_when.py run it"),
+    "rig run --fault rub:at=D2,clearance_um=30@5 --fault "
+    "unbalance_change:disc=D1,amount_g_mm=300@20": How(
+        Kind.LONG_RUNNING, "a whole run-up with report; tests/ros/test_fault_service.py "
+                           "injects faults into a live rig"),
 }
 #: Lines of the README's shell blocks that are not rig/ros2 commands, and where they are run.
 OTHER_LINES = {"bash setup.sh": "run by ./rig when needed; tests/unit/test_setup_files.py "
