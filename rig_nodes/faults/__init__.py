@@ -8,12 +8,28 @@ docs/faults.md: each kind's equations, source, parameters and signature, and
 the interface a new kind implements (rig_nodes/faults/model.py).
 """
 
-from rig_nodes.faults.spec import (MAX_FAULTS, FaultSpec, Param, check_faults, check_spec,
-                                   faults_from_data, parse_fault)
 from rig_nodes.faults.registry import KINDS
+from rig_nodes.faults.spec import (
+    MAX_FAULTS,
+    FaultSpec,
+    Param,
+    check_faults,
+    check_spec,
+    faults_from_data,
+    parse_fault,
+)
 
-__all__ = ["KINDS", "MAX_FAULTS", "FaultSpec", "Param", "check_faults", "check_spec",
-           "faults_from_data", "parse_fault", "kinds_table"]
+__all__ = [
+    "KINDS",
+    "MAX_FAULTS",
+    "FaultSpec",
+    "Param",
+    "check_faults",
+    "check_spec",
+    "faults_from_data",
+    "kinds_table",
+    "parse_fault",
+]
 
 
 def kinds_table() -> list[dict]:

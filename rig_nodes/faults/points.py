@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from rig_nodes.errors import ConfigError
-from rig_nodes.model.elements import (BeamConnector, GroundSupport, InterShaftBearing)
+from rig_nodes.model.elements import BeamConnector, GroundSupport, InterShaftBearing
 from rig_nodes.model.system import RotorSystem
 
 COUPLING = "coupling"

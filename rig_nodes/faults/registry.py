@@ -14,13 +14,15 @@ def register(kind: FaultKind) -> FaultKind:
     return kind
 
 
+#: The kinds' modules, in the issue's order (`rig faults` lists them so); each registers
+#: itself on import. 13c: add yours here.
+KIND_MODULES = ("unbalance_change", "misalignment", "rub", "looseness")
+
+
 def _load() -> None:
-    # Each kind's module registers itself on import (13c: add yours here).
-    # (the order of the issue: `rig faults` lists them so)
-    from rig_nodes.faults import unbalance_change  # noqa: F401
-    from rig_nodes.faults import misalignment  # noqa: F401
-    from rig_nodes.faults import rub  # noqa: F401
-    from rig_nodes.faults import looseness  # noqa: F401
+    import importlib
+    for name in KIND_MODULES:
+        importlib.import_module(f"rig_nodes.faults.{name}")
 
 
 _load()

@@ -74,7 +74,7 @@ def simulate(request: SimulateRequest) -> SimulateResult:
     from rig_nodes.model.unbalance import default_unbalances
     from rig_nodes.paths import BAGS_DIR
     from rig_nodes.schedule import load_schedule
-    from rig_nodes.sim import Simulator, sim_config, drive
+    from rig_nodes.sim import Simulator, drive, sim_config
 
     wall0 = time.monotonic()
     seed = v.number("seed", request.seed, low=0, high=2**31 - 1, integer=True)
@@ -107,9 +107,9 @@ class SimulatorBag:
     def __init__(self, path: Path, sim):
         from rig_nodes.bag import BagWriter, QosProfile
         from rig_nodes.contract import rig_name
+        from rig_nodes.faults.labels import FAULTS_TOPIC, FAULTS_TYPE, LATCHED_QOS
         from rig_nodes.msgs import SampleBlockEncoder
         from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS
-        from rig_nodes.faults.labels import FAULTS_TOPIC, FAULTS_TYPE, LATCHED_QOS
         self.sim = sim
         self.writer = BagWriter(path)
         offer = (QosProfile(history="keep_last", depth=10, reliability="reliable",
@@ -156,8 +156,14 @@ class SimulatorBag:
             self.faults(t)
 
     def block(self, block, sim) -> None:
-        from rig_nodes.msgs import (JOINT_STATE, KEYPHASOR_EVENTS, encode, joint_state_values,
-                                    keyphasor_values, stamp_fields)
+        from rig_nodes.msgs import (
+            JOINT_STATE,
+            KEYPHASOR_EVENTS,
+            encode,
+            joint_state_values,
+            keyphasor_values,
+            stamp_fields,
+        )
         from rig_nodes.msgs.layouts import TIME
         from rig_nodes.msgs.stamps import stamp_ns
         head = stamp_fields(block.t0)

@@ -11,8 +11,8 @@ that carries at least 1 % of the largest agree within 0.5 %.
 
 import numpy as np
 import pytest
-
 from fault_reference import lines, reference_probes, simulator_probes
+
 from rig_nodes.faults import parse_fault
 from rig_nodes.model.modal import RAD_S_PER_RPM
 

@@ -108,7 +108,6 @@ def test_looseness_gives_harmonics(lp_only):
 def test_unbalance_change_steps_the_1x(lp_only):
     """Blade loss at 1.0 s: the 1x amplitude after the transient is the linear sum of
     the two unbalances (the model is linear without contact)."""
-    system, unbalances = lp_only
     before = whirl(lp_only, None, 3000)
     z, t, f1 = whirl(lp_only, "unbalance_change:disc=D2,amount_g_mm=100,phase_deg=0@1.0", 3000)
     # the added 100 g mm at 0 deg doubles the D2 unbalance (1e-4 kg m at 0 deg)
