@@ -92,22 +92,24 @@ def advance_faults(n, step0, dt, nsub, need_u, need_v, e_lam, p1, p2, eta, f_pre
                 g_prev[j] = g
             for col in range(m):
                 f_prev[col] = f[col]
-        for col in range(m):
-            fhist[i, col] = f[col]
+            if s == 0:                       # the force at t_k, for the static outputs
+                for col in range(m):
+                    fhist[i, col] = f[col]
 
 
 @njit(cache=True)
-def add_outputs(hist, c_re, c_im, out):
-    """out[i, o] += Re(Σ_j c[o, j] hist[i, j]) (no BLAS: one core, no thread start-up)."""
+def add_outputs(hist, gain, out):
+    """out[i, :] += [Re η_i, Im η_i] @ gain, gain (2k, n_out) = [Re C; −Im C]ᵀ: the
+    outputs Re(C η), without BLAS (one core, no thread start-up); the inner loop runs
+    along the contiguous output row."""
     n, k = hist.shape
     n_out = out.shape[1]
     for i in range(n):
-        for o in range(n_out):
-            acc = 0.0
-            for j in range(k):
-                h = hist[i, j]
-                acc += c_re[o, j] * h.real - c_im[o, j] * h.imag
-            out[i, o] += acc
+        for j in range(k):
+            h = hist[i, j]
+            a, b = h.real, h.imag
+            for o in range(n_out):
+                out[i, o] += a * gain[j, o] + b * gain[k + j, o]
 
 
 @njit(cache=True)
@@ -121,3 +123,16 @@ def linear_inputs(history, gain, out):
             for j in range(a):
                 acc += history[i, j] * gain[j, col]
             out[i, col] = acc
+
+
+@njit(cache=True)
+def add_static(force, gain_t, out):
+    """out += force @ gain_t: the static residual's share of the outputs (no BLAS)."""
+    n, m = force.shape
+    n_out = out.shape[1]
+    for i in range(n):
+        for c in range(m):
+            f = force[i, c]
+            if f != 0.0:
+                for o in range(n_out):
+                    out[i, o] += f * gain_t[c, o]

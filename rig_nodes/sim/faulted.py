@@ -6,12 +6,12 @@ By superposition q = q_lin + q_f:
 
 * q_lin, the response to the unbalance, is the linear simulator's, unchanged
   (rig_nodes/sim/kernel.py: the same samples as a run without faults);
-* q_f, the response to the fault forces, is carried here on the modes of the
-  same operating point (every mode of the lumped model; of a larger model
-  the modes up to `FAULT_MODES_HZ`, the rest as a static residual
-  flexibility applied with the previous step's force):
+* q_f, the response to the fault forces, is carried here on the linear kernel's
+  kept modes plus the static residual flexibility of its truncated ones (applied
+  with the previous step's force; a fault whose contact is too stiff for that
+  lag gets a basis with more modes, see `_prepare`):
 
-      η̇ = λ η + Bm f,   Bm = V⁻¹[0; M⁻¹ Rᵀ],   u_f = Re(Φu η),  v_f = Re(Φv η)
+      η̇ = λ η + Bm f,   Bm = V⁻¹[0; M⁻¹ Rᵀ],   u_f = Re(Φu η) + R_res f,  v_f = Re(Φv η)
 
   integrated by the exponential Adams-Bashforth scheme of order 2 (Cox &
   Matthews 2002, "Exponential time differencing for stiff systems", J. Comput.
@@ -35,14 +35,17 @@ import numpy as np
 from rig_nodes.faults.model import FaultForce
 from rig_nodes.faults.registry import KINDS
 from rig_nodes.faults.spec import FaultSpec, check_faults
-from rig_nodes.sim.fault_kernel import add_outputs, advance_faults, linear_inputs
+from rig_nodes.sim.fault_kernel import add_outputs, add_static, advance_faults, linear_inputs
 
-#: Modes above this stay static in the fault basis of models too large to keep them all.
+#: With its own basis (a stiff contact): modes above this stay static on models too
+#: large to keep them all.
 FAULT_MODES_HZ = 5000.0
 #: Keep every mode up to this many DOFs (the lumped model has 16).
 ALL_MODES_UP_TO_DOF = 64
 MAX_SUBSTEPS = 64
 STIFF_STEP = 0.02         # largest stiff_rate × sub-step (the kink of a contact: first order)
+#: Largest loop gain k · r_res of the lagged static residual before a fault gets more modes.
+MAX_RESIDUAL_GAIN = 0.2
 #: Below this (m, RMS over the fault coordinates) a fault response has died away.
 QUIET_M = 1e-15
 
@@ -119,37 +122,41 @@ class FaultIntegrator:
 
     # ------------------------------------------------------------ coefficients
     def _prepare(self, b) -> None:
-        """Fault basis at the linear basis' speeds, and the maps of the fault points."""
+        """Fault basis at the linear basis' speeds, and the maps of the fault points.
+
+        The fault basis is the linear kernel's own (its kept modes, no eigen-solve here)
+        with the static residual flexibility of the truncated ones, applied with the
+        previous step's force. That lag is stable while k · r_res (contact stiffness
+        times residual flexibility at the point) stays small; a stiffer contact gets a
+        basis of its own with more modes (`MAX_RESIDUAL_GAIN`)."""
         x = self.physical_state()
         ops, n, dt = self.sim.operators, self.n, self.sim.dt
-        lam, vec = np.linalg.eig(ops.state_matrix(b.omega_lp, b.omega_hp))
-        inv = np.linalg.inv(vec)
-        tol = 1e-9 * np.abs(lam).max()
-        limit = math.inf if n <= ALL_MODES_UP_TO_DOF else 2 * math.pi * FAULT_MODES_HZ
-        keep = np.nonzero((np.abs(lam) <= limit) & (lam.imag >= -tol))[0]
-        self.lam = lam[keep]
-        self.right, left = vec[:, keep], inv[keep]
-        self.weight = np.where(np.abs(self.lam.imag) > tol, 2.0, 1.0)
         r = self.rows
-        self.phi_u = np.ascontiguousarray((r @ self.right[:n]) * self.weight)
-        self.phi_v = np.ascontiguousarray((r @ self.right[n:]) * self.weight)
+        lam, right, left, weight = b.lam, b.right, b.left, b.weight
+        static = self._static_residual(lam, right, left, weight)
+        if self._residual_gain(static) > MAX_RESIDUAL_GAIN:
+            lam, vec = np.linalg.eig(ops.state_matrix(b.omega_lp, b.omega_hp))
+            inv = np.linalg.inv(vec)
+            tol = 1e-9 * np.abs(lam).max()
+            limit = math.inf if n <= ALL_MODES_UP_TO_DOF else 2 * math.pi * FAULT_MODES_HZ
+            keep = np.nonzero((np.abs(lam) <= limit) & (lam.imag >= -tol))[0]
+            lam, right, left = lam[keep], vec[:, keep], inv[keep]
+            weight = np.where(np.abs(lam.imag) > tol, 2.0, 1.0)
+            static = (self._static_residual(lam, right, left, weight)
+                      if math.isfinite(limit) else np.zeros((n, len(r))))
+        self.lam, self.right, self.left, self.weight = lam, right, left, weight
+        self.phi_u = np.ascontiguousarray((r @ right[:n]) * weight)
+        self.phi_v = np.ascontiguousarray((r @ right[n:]) * weight)
         self.bm = np.ascontiguousarray(left[:, n:] @ (self.minv @ r.T))
         h = dt / self.substeps
-        z = self.lam * h
+        z = lam * h
         self.e_lam = np.exp(z)
         p1, p2 = _phi(z)
         self.p1, self.p2 = p1 * h, p2 * h
-        # Static residual of the modes left out of the fault basis (none on the lumped model).
-        if len(keep) < np.count_nonzero(lam.imag >= -tol):
-            kept_static = np.real((self.right[:n] * (self.weight / -self.lam)) @ self.bm)
-            static = self.kinv @ r.T - kept_static                          # (n, m)
-            self.res = np.ascontiguousarray(r @ static)
-            self.res_out = ops.out_map[:, :n] @ static
-        else:
-            self.res = np.zeros((len(r), len(r)))
-            self.res_out = None
-        c_out = (ops.out_map @ self.right) * self.weight                    # (n_out, k)
-        self.c_re, self.c_im = np.ascontiguousarray(c_out.real), np.ascontiguousarray(c_out.imag)
+        self.res = np.ascontiguousarray(r @ static)
+        self.res_out_t = np.ascontiguousarray((ops.out_map[:, :n] @ static).T)   # (m, n_out)
+        c_out = (ops.out_map @ right) * weight                              # (n_out, k)
+        self.out_gain = np.ascontiguousarray(np.vstack([c_out.real.T, -c_out.imag.T]))
         # The linear response at the fault points: the kept modes' share from the linear
         # kernel's modal history, the truncated modes' from their harmonic residual.
         rx = np.zeros((2 * len(r), 2 * n))
@@ -157,13 +164,40 @@ class FaultIntegrator:
         rx[len(r):, n:] = r
         c = (rx @ b.right) * b.weight
         self.lin_gain = np.ascontiguousarray(np.vstack([c.real.T, -c.imag.T]))
-        trunc = np.nonzero(np.abs(lam) > (math.inf if b.trunc_lam.size == 0 else
-                                          np.abs(b.trunc_lam).min() * (1 - 1e-12)))[0]
-        self.trunc_lam = lam[trunc]
-        self.trunc_uv = [(rx @ vec[:, trunc]) * (inv[trunc] @ ops.bf[:, rotor])[None]
-                         for rotor in range(2)]
+        self.rx = rx
+        self.a_mat = ops.state_matrix(b.omega_lp, b.omega_hp)
         self.eta = (left @ x).astype(complex)
         self._basis = b
+
+    def _static_residual(self, lam, right, left, weight) -> np.ndarray:
+        """(n, m): static displacement of the modes outside (lam, right, left) per unit
+        fault force, K⁻¹Rᵀ minus the kept modes' static share (no truncated eigenvectors
+        needed)."""
+        n, r = self.n, self.rows
+        bm = left[:, n:] @ (self.minv @ r.T)
+        return self.kinv @ r.T - np.real((right[:n] * (weight / -lam)) @ bm)
+
+    def _residual_gain(self, static: np.ndarray) -> float:
+        """Largest k · |r_res| over the stiff faults (the lag's loop gain)."""
+        gain = 0.0
+        for f, o, size in zip(self.forces, self.offs, self.sizes):
+            if f.stiff_rate > 0:
+                m_eff = 1.0 / float((f.rows[:1] @ self.minv @ f.rows[:1].T)[0, 0])
+                block = (f.rows @ static)[:, o:o + size]       # its own coordinates
+                gain = max(gain, f.stiff_rate**2 * m_eff * float(np.linalg.norm(block, 2)))
+        return gain
+
+    def _linear_residual(self, rotor: int, omega: float) -> np.ndarray:
+        """(2m,) complex: the truncated modes' harmonic response (u, v at the fault
+        points) per unit w of this rotor's unbalance, at speed omega: the full
+        (iΩ − A)⁻¹ B F̂ minus the linear kernel's kept modes (and their conjugates)."""
+        b, bf = self._basis, self.sim.operators.bf[:, rotor]
+        full = np.linalg.solve(1j * omega * np.eye(2 * self.n) - self.a_mat, bf)
+        kept = b.right @ ((b.left @ bf) / (1j * omega - b.lam))
+        pair = b.weight > 1
+        kept = kept + np.conj(b.right[:, pair]) @ ((np.conj(b.left[pair]) @ bf)
+                                                   / (1j * omega - np.conj(b.lam[pair])))
+        return self.rx @ (full - kept)
 
     # ------------------------------------------------------------ stepping
     def advance(self, n: int, step0: int, history: np.ndarray, shaft: np.ndarray,
@@ -177,11 +211,11 @@ class FaultIntegrator:
             linear_inputs(history[:n], self.lin_gain, uv_lin)
         omega_next = np.vstack([shaft[1:n, [1, 3]], self.sim.omega[None, :]])
         wdot = (omega_next - shaft[:n, [1, 3]]) / self.sim.dt
-        if self.trunc_lam.size and m and (self.need_u or self.need_v):
+        if self._basis.trunc_lam.size and m and (self.need_u or self.need_v):
             for rotor in range(2):
                 om, psi = shaft[:n, 2 * rotor + 1], shaft[:n, 2 * rotor]
                 w = (om**2 - 1j * wdot[:, rotor]) * np.exp(1j * psi)
-                coef = self.trunc_uv[rotor] @ (1.0 / (1j * om[0] - self.trunc_lam))
+                coef = self._linear_residual(rotor, float(om[0]))
                 uv_lin += np.real(w[:, None] * coef[None, :])
         hist = np.empty((n, len(self.eta)), dtype=complex)
         fhist = np.empty((n, m))
@@ -191,9 +225,8 @@ class FaultIntegrator:
                        uv_lin, np.ascontiguousarray(shaft[:n]),
                        np.ascontiguousarray(wdot), self.codes, self.offs, self.sizes, self.t_on,
                        self.t_off, self.params, self.states, hist, fhist)
-        add_outputs(hist, self.c_re, self.c_im, out[:n])
-        if self.res_out is not None:
-            out[:n] += fhist @ self.res_out.T
+        add_outputs(hist, self.out_gain, out[:n])
+        add_static(fhist, self.res_out_t, out[:n])
 
 
 def _default_ids(specs: list[FaultSpec]) -> list[str]:

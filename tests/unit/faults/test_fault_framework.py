@@ -143,3 +143,42 @@ def test_fe_model_takes_the_same_fault(lumped_default):
     two_x = abs(2 * np.mean(x * np.exp(-2j * np.pi * 100.0 * t)))
     one_x = abs(2 * np.mean(x * np.exp(-2j * np.pi * 50.0 * t)))
     assert two_x > 0.1 * one_x > 0
+
+
+def test_own_basis_for_a_stiff_contact_agrees(lumped_default, monkeypatch):
+    """The lagged static residual (the linear kernel's 8 kept modes) and the fallback a
+    too stiff contact gets (every mode, its own eigen-solve) give the same rub."""
+    import rig_nodes.sim.faulted as faulted
+    system, unbalances = lumped_default
+    w = 3000 * 2 * math.pi / 60
+
+    def probes():
+        sim = Simulator(system, unbalances, SimConfig(initial_speed=(w, 1.5 * w)),
+                        faults=[parse_fault("rub:clearance_um=20,offset_um=0,friction=0.2")])
+        sim.set_setpoint(w, 1.5 * w)
+        return sim.run(10000).probes_um, len(sim.faults.lam)
+
+    residual, k_residual = probes()
+    monkeypatch.setattr(faulted, "MAX_RESIDUAL_GAIN", -1.0)
+    full, k_full = probes()
+    assert (k_residual, k_full) == (8, 16)
+    assert np.abs(full - residual).max() < 2e-3 * np.abs(full).max()
+
+
+def test_rub_on_the_fe_model_touches(lumped_default):
+    """A contact (reads u) on the FE model: the probe at the rub never goes far beyond
+    the clearance, while without the casing it swings wider."""
+    cfg = load_rotor_config()
+    system = build_model("fe", cfg)
+    from rig_nodes.model.unbalance import default_unbalances
+    w = 3500 * 2 * math.pi / 60
+    out = {}
+    for name, faults in (("free", None), ("rub", [parse_fault(
+            "rub:at=probe:D2,clearance_um=10,offset_um=0,stiffness_n_per_m=1e7")])):
+        sim = Simulator(system, default_unbalances(cfg), SimConfig(initial_speed=(w, 1.5 * w)),
+                        faults=faults)
+        sim.set_setpoint(w, 1.5 * w)
+        p = sim.run(10000).probes_um[5000:, 2:4]
+        out[name] = np.hypot(p[:, 0], p[:, 1]).max()
+    assert out["free"] > 15.0
+    assert out["rub"] < 0.8 * out["free"]
