@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import replace
 
 from rig_nodes import validation as v
@@ -29,7 +30,7 @@ def parse_fault_list(text: str, where: str = "faults") -> list[FaultSpec]:
 
 
 class FaultBook:
-    def __init__(self, specs: list[FaultSpec] = (), ids: list[str] | None = None):
+    def __init__(self, specs: Sequence[FaultSpec] = (), ids: list[str] | None = None):
         self.specs = list(specs)
         self.ids = list(ids) if ids is not None else _numbered([s.kind for s in self.specs])
 

@@ -54,7 +54,8 @@ def read_fault_labels(bag_path) -> dict:
     faults that were set during the run (``faults``: each id with its last parameters,
     start and end, and whether it ever acted). A bag without /rig/faults: none."""
     from rig_nodes.bag import BagReader
-    history, faults = [], {}
+    history: list[dict] = []
+    faults: dict[str, dict] = {}
     with BagReader(bag_path) as reader:
         if FAULTS_TOPIC not in reader.topics:
             return {"faults": [], "history": []}

@@ -19,9 +19,8 @@ subharmonic response of high speed rotors in bearing clearance", J. Vib.
 Acoust. 110 9-16.
 The kink is integrated with sub-steps (sqrt((k_s − k_r)/m) Δt/substeps <= 0.02).
 Signature: harmonics 2x, 3x (the kinked spring) while the 1x orbit opens and
-closes the gap. The literature's 1/2x sub-harmonic near twice a critical speed
-needs a stiffness jump large against the rest of the rotor; with the default
-rotor's supports a scan of 6400..8400 r/min LP did not show it (docs/faults.md).
+closes the gap, and a 1/2x sub-harmonic (the defaults: the fan support B1 free
+within a 5 um gap, a 5 N side load; above about 5000 r/min LP).
 """
 
 from __future__ import annotations
@@ -40,11 +39,11 @@ from rig_nodes.model.elements import GroundSupport
 
 CODE = 4
 PARAMS = (
-    Param("support", "", "B5", "ground support that has come loose"),
-    Param("gap_um", "um", 10.0, "gap δ before the support spring takes load", 0.1, 5000.0),
-    Param("stiffness_ratio", "1", 0.05, "stiffness inside the gap / support stiffness", 0.0,
+    Param("support", "", "B1", "ground support that has come loose"),
+    Param("gap_um", "um", 5.0, "gap δ before the support spring takes load", 0.1, 5000.0),
+    Param("stiffness_ratio", "1", 0.0, "stiffness inside the gap / support stiffness", 0.0,
           1.0),
-    Param("preload_n", "N", 20.0, "side load on the rotor at the support", 0.0, 1.0e5),
+    Param("preload_n", "N", 5.0, "side load on the rotor at the support", 0.0, 1.0e5),
     Param("preload_angle_deg", "deg", -90.0, "direction of the side load, from +y (-90: -z)",
           -360.0, 360.0),
 )
@@ -90,6 +89,5 @@ KIND = register(FaultKind(
     params=PARAMS, build=build, force=force,
     source="Goldman & Muszynska (1991) ASME DE-35; Muszynska & Goldman (1995) Chaos Solitons "
            "Fractals 5(9); Ehrich (1988) J. Vib. Acoust. 110",
-    signature="harmonics 2x, 3x while the orbit opens and closes the gap; the literature's "
-              "1/2x near twice a critical needs a stiffness jump the default rotor's soft "
-              "supports do not give (docs/faults.md)"))
+    signature="1/2x sub-harmonic and harmonics 2x, 3x while the orbit opens and closes "
+              "the gap"))

@@ -18,6 +18,8 @@ work: f_q = Rᵀ f_local), so a point found here is where the force acts.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from rig_nodes.errors import ConfigError
@@ -32,8 +34,8 @@ def _coupling_ends(system: RotorSystem) -> tuple[np.ndarray, np.ndarray] | None:
     for el in system.elements:
         if isinstance(el, BeamConnector) and el.name == COUPLING:
             return el.end1.transform(n), el.end2.transform(n)
-    chain = [el for el in system.elements
-             if getattr(el, "node1", None) is not None and f".{COUPLING}." in el.name]
+    chain: list[Any] = [el for el in system.elements if getattr(el, "node1", None) is not None
+                        and f".{COUPLING}." in getattr(el, "name", "")]
     if chain:
         first, last = chain[0], chain[-1]
         rows = []
@@ -99,8 +101,8 @@ def coupling_length(system: RotorSystem) -> float:
     for el in system.elements:
         if isinstance(el, BeamConnector) and el.name == COUPLING:
             return float(el.length)
-    chain = [el for el in system.elements
-             if getattr(el, "node1", None) is not None and f".{COUPLING}." in el.name]
+    chain: list[Any] = [el for el in system.elements if getattr(el, "node1", None) is not None
+                        and f".{COUPLING}." in getattr(el, "name", "")]
     if not chain:
         raise ConfigError(f"the {system.name} model has no coupling (no element named "
                           f"{COUPLING!r})")

@@ -29,13 +29,19 @@ carried over through its physical state.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
 from rig_nodes.faults.model import FaultForce
 from rig_nodes.faults.registry import KINDS
 from rig_nodes.faults.spec import FaultSpec, check_faults
-from rig_nodes.sim.fault_kernel import add_outputs, add_static, advance_faults, linear_inputs
+from rig_nodes.sim.fault_kernel import (
+    add_outputs,
+    add_static,
+    advance_faults,
+    linear_inputs,
+)
 
 #: With its own basis (a stiff contact): modes above this stay static on models too
 #: large to keep them all.
@@ -70,7 +76,7 @@ class FaultIntegrator:
         self.kinv = np.linalg.inv(sim.system.K)
         self.eta = np.zeros(0, dtype=complex)
         self.x = np.zeros(2 * self.n)        # physical fault state while no basis is set
-        self._basis = None
+        self._basis: Any = None            # the linear ModalBasis the coefficients are for
         self.specs: list[FaultSpec] = []
         self.ids: list[str] = []
         self.set(specs, ids)
@@ -192,6 +198,7 @@ class FaultIntegrator:
         points) per unit w of this rotor's unbalance, at speed omega: the full
         (iΩ − A)⁻¹ B F̂ minus the linear kernel's kept modes (and their conjugates)."""
         b, bf = self._basis, self.sim.operators.bf[:, rotor]
+        assert b is not None                      # set by _prepare before any stepping
         full = np.linalg.solve(1j * omega * np.eye(2 * self.n) - self.a_mat, bf)
         kept = b.right @ ((b.left @ bf) / (1j * omega - b.lam))
         pair = b.weight > 1
@@ -211,7 +218,7 @@ class FaultIntegrator:
             linear_inputs(history[:n], self.lin_gain, uv_lin)
         omega_next = np.vstack([shaft[1:n, [1, 3]], self.sim.omega[None, :]])
         wdot = (omega_next - shaft[:n, [1, 3]]) / self.sim.dt
-        if self._basis.trunc_lam.size and m and (self.need_u or self.need_v):
+        if b.trunc_lam.size and m and (self.need_u or self.need_v):
             for rotor in range(2):
                 om, psi = shaft[:n, 2 * rotor + 1], shaft[:n, 2 * rotor]
                 w = (om**2 - 1j * wdot[:, rotor]) * np.exp(1j * psi)
@@ -230,7 +237,8 @@ class FaultIntegrator:
 
 
 def _default_ids(specs: list[FaultSpec]) -> list[str]:
-    ids, seen = [], {}
+    ids: list[str] = []
+    seen: dict[str, int] = {}
     for s in specs:
         seen[s.kind] = seen.get(s.kind, 0) + 1
         ids.append(s.kind if seen[s.kind] == 1 else f"{s.kind}_{seen[s.kind]}")

@@ -93,16 +93,17 @@ def test_full_annular_rub_whirls_backward(lp_only):
         whirl(lp_only, "rub:clearance_um=5,offset_um=0,friction=0.3", 3000, settle_s=3.0)
 
 
-def test_looseness_gives_harmonics(lp_only):
-    """Defaults: B5 with a 10 um gap and a 20 N side load that holds the journal at the
-    gap's edge, so the 1x orbit opens and closes it: 2x and 3x lines."""
-    z, t, f1 = whirl(lp_only, "support_looseness", 6800)
+def test_looseness_gives_half_x_and_harmonics(lp_only):
+    """Defaults: the fan support B1 free inside a 5 um gap, a 5 N side load, so the 1x
+    orbit opens and closes it: a 1/2x sub-harmonic and 2x, 3x lines at the fan (D1)."""
+    z, t, f1 = whirl(lp_only, "support_looseness", 7400, probe="D1")
     one = line(z, t, f1)
-    healthy = whirl(lp_only, None, 6800)
-    for n in (2, 3):
-        both = line(z, t, n * f1) + line(z, t, -n * f1)
-        assert both > 5e-4 * one, n
-        assert both > 1e4 * (line(*healthy[:2], n * f1) + line(*healthy[:2], -n * f1)), n
+    healthy = whirl(lp_only, None, 7400, probe="D1")
+    for order, share in ((0.5, 0.05), (2, 0.02), (3, 0.005)):
+        both = line(z, t, order * f1) + line(z, t, -order * f1)
+        assert both > share * one, order
+        assert both > 1e4 * (line(*healthy[:2], order * f1)
+                             + line(*healthy[:2], -order * f1)), order
 
 
 def test_unbalance_change_steps_the_1x(lp_only):
