@@ -27,6 +27,9 @@ BAD_ARGUMENTS = {
                         "max_speed_rpm = 1e+300: must be a finite number > 0 and <= 100000"),
     "period 1e300": (["-p", "diagnostics_period:=1e300", "-p", "output:=bag"],
                      "diagnostics_period = 1e+300: must be a finite number >= 0.01"),
+    "bad fault": (["-p", "faults:=rub:clearance_um=-1"],
+                  "faults[0] rub.clearance_um = -1.0: must be a finite number >= 1 and <= "
+                  "10000 (um)"),
 }
 
 
@@ -34,7 +37,7 @@ BAD_ARGUMENTS = {
 CASES = [(node, case) for node in NODES for case in ("remap", "unknown")] + \
     [("simulator", "no value"), ("simulator", "params file"),
      ("analyzer", "bandwidth 1e300"), ("simulator", "max speed 1e300"),
-     ("recorder", "period 1e300")]
+     ("recorder", "period 1e300"), ("simulator", "bad fault")]
 
 
 @pytest.mark.parametrize(("node", "case"), CASES)
