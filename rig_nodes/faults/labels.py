@@ -15,12 +15,12 @@ from __future__ import annotations
 import json
 
 from rig_nodes.bag import QosProfile
-from rig_nodes.contract import rig_name
+from rig_nodes.contract import WIRING, rig_name
 from rig_nodes.errors import RigError
 from rig_nodes.msgs.cdr import decode, encode
 
 FAULTS_TOPIC = rig_name("faults")
-FAULTS_TYPE = "std_msgs/msg/String"
+FAULTS_TYPE = next(w.type for w in WIRING if w.name == FAULTS_TOPIC)   # std_msgs/msg/String
 LATCHED_QOS = QosProfile(history="keep_last", depth=1, reliability="reliable",
                          durability="transient_local")
 STRING = (("data", "string"),)

@@ -106,8 +106,8 @@ class SimulatorBag:
 
     def __init__(self, path: Path, sim):
         from rig_nodes.bag import BagWriter, QosProfile
-        from rig_nodes.contract import rig_name
-        from rig_nodes.faults.labels import FAULTS_TOPIC, FAULTS_TYPE, LATCHED_QOS
+        from rig_nodes.contract import SIMULATOR, WIRING, rig_name
+        from rig_nodes.faults.labels import FAULTS_TOPIC, LATCHED_QOS
         from rig_nodes.msgs import SampleBlockEncoder
         from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS
         self.sim = sim
@@ -120,16 +120,15 @@ class SimulatorBag:
         units = {"probes": ["um"] * len(names["probes"]),
                  "bearing_forces": ["N"] * len(names["bearing_forces"]),
                  "shaft_block": list(SHAFT_UNITS)}
-        from rig_nodes.contract import SIMULATOR
         self.encoders = {k: SampleBlockEncoder(SIMULATOR, names[k], units[k]) for k in names}
-        self.ids = {k: self.writer.add_topic(rig_name(k), "rig_interfaces/msg/SampleBlock",
-                                             offer) for k in names}
-        self.ids["shafts"] = self.writer.add_topic(rig_name("shafts"),
-                                                   "sensor_msgs/msg/JointState", offer)
-        self.ids["keyphasor"] = self.writer.add_topic(
-            rig_name("keyphasor"), "rig_interfaces/msg/KeyphasorEvents", offer)
-        self.ids["clock"] = self.writer.add_topic("/clock", "rosgraph_msgs/msg/Clock", offer)
-        self.ids["faults"] = self.writer.add_topic(FAULTS_TOPIC, FAULTS_TYPE, (LATCHED_QOS,))
+        # The simulator's topics with their types as the wiring table declares them.
+        types = {w.name: w.type for w in WIRING if SIMULATOR in w.publishers}
+        topics = {k: rig_name(k) for k in ("probes", "bearing_forces", "shaft_block", "shafts",
+                                           "keyphasor")}
+        topics.update(clock="/clock", faults=FAULTS_TOPIC)
+        self.ids = {k: self.writer.add_topic(
+            name, types[name], (LATCHED_QOS,) if k == "faults" else offer)
+            for k, name in topics.items()}
         self.sequence = {k: 0 for k in ("probes", "bearing_forces", "shaft_block", "lp", "hp",
                                         "faults")}
         self.log_ns = 0
