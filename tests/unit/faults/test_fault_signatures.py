@@ -95,7 +95,9 @@ def test_full_annular_rub_whirls_backward(lp_only):
 
 def test_looseness_gives_half_x_and_harmonics(lp_only):
     """Defaults: the fan support B1 free inside a 5 um gap, a 5 N side load, so the 1x
-    orbit opens and closes it: a 1/2x sub-harmonic and 2x, 3x lines at the fan (D1)."""
+    orbit opens and closes it: a 1/2x sub-harmonic and 2x, 3x lines at the fan (D1).
+    The motion is chaotic (a 1e-4 change of the unbalance moves 1/2x between 7 and 20 %
+    of 1x, 2x 8-10 %, 3x 3.5-5.5 %): the thresholds lie below that spread."""
     z, t, f1 = whirl(lp_only, "support_looseness", 7400, probe="D1")
     one = line(z, t, f1)
     healthy = whirl(lp_only, None, 7400, probe="D1")
