@@ -9,6 +9,10 @@ are included), probes and bearing forces on, with the modal bases of the run-up
 already in the cache (a first pass fills it; its time is printed). Goals: lumped
 >= 400x real time (sim_core_rtf_20khz), FE >= 200x (sim_core_rtf_20khz_fe).
 
+Faults: the same core run with each fault kind active alone from t = 0 with its
+defaults (`sim_core_rtf_20khz_<kind>`, goal >= 50x real time on the lumped model;
+`--faults` prints only these).
+
 Node: the simulation node in batch mode (everyone on sim time, flow control by
 acknowledgements) publishing the same run-up to a subscriber in another
 process, which counts blocks by sequence number. Goal >= 50x real time without
@@ -29,15 +33,18 @@ SIM_SECONDS = 30.0
 TOPICS = ("probes", "bearing_forces", "shaft_block")
 
 
-def core_rtf(model: str = "lumped", repeat: int = 3) -> float:
+def core_rtf(model: str = "lumped", fault: str | None = None, repeat: int = 3) -> float:
     """Sim seconds per wall second of the default run-up, best of `repeat` passes.
 
     The first pass fills the modal-basis cache (rig_nodes.sim.basis_cache: every lattice
     node the run-up visits, once per config); the timed passes are fresh simulators of
-    the same run-up, so they show what a run of an already seen config costs.
+    the same run-up, so they show what a run of an already seen config costs. `fault`:
+    that kind active alone from t = 0 with its defaults (the fault integrator,
+    rig_nodes/sim/faulted.py).
     """
     import numpy as np
 
+    from rig_nodes.faults import parse_fault
     from rig_nodes.model import default_unbalances, load_rotor_config
     from rig_nodes.model.registry import build_model
     from rig_nodes.schedule import load_schedule
@@ -52,7 +59,8 @@ def core_rtf(model: str = "lumped", repeat: int = 3) -> float:
     blocks = int(SIM_SECONDS * sc.sample_rate_hz / n)
 
     def one_pass() -> tuple[float, Simulator]:
-        sim = Simulator(system, default_unbalances(cfg), sc)
+        sim = Simulator(system, default_unbalances(cfg), sc,
+                        faults=[parse_fault(fault)] if fault else None)
         t0 = time.perf_counter()
         for _ in range(blocks):
             a = np.array(sched.setpoint(sim.time))
@@ -63,9 +71,10 @@ def core_rtf(model: str = "lumped", repeat: int = 3) -> float:
     first, sim = one_pass()
     walls = [one_pass()[0] for _ in range(repeat)]
     wall = min(walls)
-    print(f"core {model}: {blocks * n * sc.dt:.1f} s simulated in {wall:.3f} s (best of "
-          f"{repeat}; {', '.join(f'{w:.3f}' for w in walls)}; first pass {first:.3f} s with "
-          f"{sim.bases.solves} eigen-solves), {sim.rebases} rebases per pass")
+    print(f"core {model}{' with ' + fault if fault else ''}: {blocks * n * sc.dt:.1f} s "
+          f"simulated in {wall:.3f} s (best of {repeat}; {', '.join(f'{w:.3f}' for w in walls)}; "
+          f"first pass {first:.3f} s with {sim.bases.solves} eigen-solves), {sim.rebases} "
+          f"rebases per pass")
     return blocks * n * sc.dt / wall
 
 
@@ -154,7 +163,35 @@ def node_rtf() -> tuple[float, int]:
     return SIM_SECONDS / data["wall"], dropped
 
 
+def fault_figures() -> dict[str, float]:
+    """sim_core_rtf_20khz_<kind> for each fault kind active alone (goal >= 50x, lumped)."""
+    from rig_nodes.faults import KINDS
+    # one core, as the healthy core figures (the child inherits no affinity of main's)
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    return {f"sim_core_rtf_20khz_{kind}": core_rtf(fault=kind, repeat=1) for kind in KINDS}
+
+
+def fault_figures_one_core() -> dict[str, float]:
+    """fault_figures() in a child process with BLAS on one thread: the goal is per core."""
+    import json
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
+           "MKL_NUM_THREADS": "1"}
+    out = subprocess.run([sys.executable, __file__, "--faults-json"], env=env,
+                         capture_output=True, text=True, timeout=1800, check=True)
+    print(out.stderr, end="", file=sys.stderr)
+    lines = out.stdout.strip().splitlines()
+    print("\n".join(lines[:-1]))
+    return json.loads(lines[-1])
+
+
 def main():
+    if "--faults-json" in sys.argv[1:]:
+        import json
+        print(json.dumps(fault_figures()))
+        return
+    if "--faults" in sys.argv[1:]:             # only the fault figures (no ROS)
+        print_figures(fault_figures_one_core())
+        return
     # The core figures are per core: this process runs them on one (as `taskset -c 0`
     # would), the node's processes afterwards get every core again.
     allowed = os.sched_getaffinity(0)
@@ -167,8 +204,9 @@ def main():
     if "--core" in sys.argv:
         print_figures({"sim_core_rtf_20khz": core, "sim_core_rtf_20khz_fe": core_fe})
         return
+    faults = fault_figures_one_core()
     node, dropped = node_rtf()
-    print_figures({"sim_core_rtf_20khz": core, "sim_core_rtf_20khz_fe": core_fe,
+    print_figures({"sim_core_rtf_20khz": core, "sim_core_rtf_20khz_fe": core_fe, **faults,
                    "sim_node_rtf_20khz": node, "sim_node_dropped_blocks": dropped})
 
 

@@ -92,6 +92,7 @@ class BagAnalysis:
     files: dict[str, Path] = field(default_factory=dict)
     rejected_peaks: list[CriticalSpeed] = field(default_factory=list)   # and why (reasons)
     waterfalls: list = field(default_factory=list, repr=False)   # spectrum.Waterfall per station
+    faults: dict[str, Any] = field(default_factory=dict)   # the bag's fault labels (/rig/faults)
 
     # -- summary ---------------------------------------------------------------------------
     def critical_speed_dicts(self) -> list[dict[str, Any]]:
@@ -153,6 +154,8 @@ class BagAnalysis:
             "peak_response": peak,
             "coincident_orders": res.coincidences(),
             **({"spectrum": spectrum_summary(self.waterfalls)} if self.waterfalls else {}),
+            "faults": self.faults.get("faults", []),
+            "fault_labels": self.faults.get("history", []),
             "files": {k: p.name for k, p in self.files.items()},
             "warnings": list(self.warnings),
         })
@@ -183,6 +186,11 @@ class BagAnalysis:
         lines.append("r/min of the order's shaft; amplitudes 0-pk and pk-pk; AF = API 684 "
                      "amplification factor; dphase = change of the Bently phase lag between "
                      "the half-power points, deg; margin = API 684 separation margin")
+        for f in self.faults.get("faults", []):
+            end = "" if f.get("end_s") is None else f"-{f['end_s']:g}"
+            lines.append(f"fault {f.get('id')}: {f.get('kind')} from {f.get('start_s', 0):g}{end} "
+                         f"s{'' if f.get('acted') else ' (never acted)'}: "
+                         + ", ".join(f"{k}={val}" for k, val in f.get("params", {}).items()))
         lines += [f"warning: {w}" for w in self.warnings]
         return "\n".join(lines)
 
@@ -323,6 +331,8 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
             analysis.warnings.append(
                 f"no full spectrum: no x/y probe station, or no segment as long as the "
                 f"spectrum window ({spectrum_window_s or 1.0:g} s)")
+    from rig_nodes.faults.labels import read_fault_labels
+    analysis.faults = read_fault_labels(bag_path)
     if output_dir is not None:
         analysis.write(output_dir, plots=plots)
     return analysis

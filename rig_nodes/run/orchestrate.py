@@ -55,6 +55,7 @@ class RunOptions:
     report_dir: Path | None = None
     bag: Path | None = None
     domain_id: int | None = None
+    faults: list = field(default_factory=list)    # FaultSpec (rig run --fault), checked
 
 
 @dataclass
@@ -228,6 +229,7 @@ def run_rig(opts: RunOptions, stream=sys.stdout) -> RunResult:
     from rig_nodes.launch import read_launch_file
     from rig_nodes.model.config import load_rotor_config, rotor_config_path
     from rig_nodes.model.registry import build_model
+    from rig_nodes.faults.spec import check_faults
     from rig_nodes.schedule import load_schedule
 
     wall0 = time.monotonic()
@@ -256,7 +258,8 @@ def run_rig(opts: RunOptions, stream=sys.stdout) -> RunResult:
         "speed_command": "false",
         "rotor_config": str(rotor_config_path(opts.rotor_config).resolve())
         if opts.rotor_config else "",
-        "duration": f"{duration:g}", "seed": str(opts.seed)})
+        "duration": f"{duration:g}", "seed": str(opts.seed),
+        "faults": ";".join(f.label() for f in check_faults(list(opts.faults), "--fault"))})
     log_path = report_dir / "rig.log"
     _say(f"rig run {name}: schedule {schedule.label}, {sim_seconds:.0f} s of sim time, "
          f"{opts.model} model, ROS_DOMAIN_ID={domain}; node logs in {log_path}", stream)
