@@ -171,36 +171,51 @@ def cracked_element_stiffness(EI: float, length: float, position: float, c_eta: 
     return out
 
 
+def crack_values(dk_eta: np.ndarray, dk_xi: np.ndarray, u_static=None) -> np.ndarray:
+    """The flat numbers `crack_force` reads: static deflection u_s (8), ΔK_η, ΔK_ξ (4×4
+    each, row-major)."""
+    us = np.zeros(8) if u_static is None else np.asarray(u_static, dtype=float)
+    return np.concatenate([us, np.ravel(dk_eta), np.ravel(dk_xi)])
+
+
+CRACK_VALUES = 40      # len(crack_values(...))
+
+
 @njit(cache=True)
-def crack_force(u, theta, f_open, dk_eta, dk_xi, out):
-    """Generalised force (8,) the open crack adds on the element's local DOFs u (8,):
-    +f (K_closed − K_open) u in the crack's frame (the stiffness the crack takes away),
-    written into out. theta: crack direction, rad; dk_*: planar 4×4 losses."""
+def crack_force(u, p, base, theta, f_open, out):
+    """Generalised force (8,) the open crack adds on the element's local DOFs: +f (K_closed −
+    K_open) (u_s + u) in the crack's frame (the stiffness the crack takes away), written
+    into out. p[base:base + 40] = `crack_values` (u_s, ΔK_η, ΔK_ξ); theta: the crack's
+    direction, rad. Scalar code, no temporaries: it runs once per integrator step."""
     c = math.cos(theta)
     s = math.sin(theta)
-    # per end: (w, φ) in the y-plane = (y, θz), in the z-plane = (z, −θy)
-    we = np.empty(4)
-    wx = np.empty(4)
+    w0 = u[0] + p[base]
+    w1 = u[1] + p[base + 1]
+    w2 = u[2] + p[base + 2]
+    w3 = u[3] + p[base + 3]
+    w4 = u[4] + p[base + 4]
+    w5 = u[5] + p[base + 5]
+    w6 = u[6] + p[base + 6]
+    w7 = u[7] + p[base + 7]
+    # per end: (w, φ) in the y-plane = (y, θz), in the z-plane = (z, −θy); rotated into
+    # the crack's plane (e, towards the crack) and the plane along its front (x)
+    e = (c * w0 + s * w1, c * w3 - s * w2, c * w4 + s * w5, c * w7 - s * w6)
+    x = (-s * w0 + c * w1, -s * w3 - c * w2, -s * w4 + c * w5, -s * w7 - c * w6)
+    ke = base + 8
+    kx = base + 24
     for end in range(2):
-        y = u[4 * end]
-        z = u[4 * end + 1]
-        py = u[4 * end + 3]
-        pz = -u[4 * end + 2]
-        we[2 * end] = c * y + s * z
-        we[2 * end + 1] = c * py + s * pz
-        wx[2 * end] = -s * y + c * z
-        wx[2 * end + 1] = -s * py + c * pz
-    for end in range(2):
+        r_w = 4 * (2 * end)
+        r_p = 4 * (2 * end + 1)
         pe_w = 0.0
         pe_p = 0.0
         px_w = 0.0
         px_p = 0.0
         for j in range(4):
-            pe_w += dk_eta[2 * end, j] * we[j]
-            pe_p += dk_eta[2 * end + 1, j] * we[j]
-            px_w += dk_xi[2 * end, j] * wx[j]
-            px_p += dk_xi[2 * end + 1, j] * wx[j]
-        # back to (y, z, θy, θz): transpose of the selectors
+            pe_w += p[ke + r_w + j] * e[j]
+            pe_p += p[ke + r_p + j] * e[j]
+            px_w += p[kx + r_w + j] * x[j]
+            px_p += p[kx + r_p + j] * x[j]
+        # back to (y, z, θy, θz): the transposed plane selectors
         out[4 * end] = f_open * (c * pe_w - s * px_w)
         out[4 * end + 1] = f_open * (s * pe_w + c * px_w)
         out[4 * end + 2] = -f_open * (s * pe_p + c * px_p)

@@ -12,6 +12,7 @@ from rig_nodes.model.breathing_crack import (
     breathing,
     crack_force,
     crack_stiffness_loss,
+    crack_values,
     cracked_element_stiffness,
     dimensionless_compliance,
     hinged_beam_stiffness,
@@ -94,6 +95,7 @@ def test_rotating_stiffness_symmetry_and_fast_force():
     for m in (dk_eta, dk_xi):
         assert np.linalg.eigvalsh(0.5 * (m + m.T)).min() > -1e-9 * np.abs(m).max()
     out = np.empty(8)
+    flat = crack_values(dk_eta, dk_xi)
     for _ in range(50):
         th, f = rng.uniform(-7, 7), rng.uniform(0, 1)
         k = cracked_element_stiffness(EI, L, a, c_eta, c_xi, th, f)
@@ -102,8 +104,12 @@ def test_rotating_stiffness_symmetry_and_fast_force():
         assert cracked_element_stiffness(EI, L, a, c_eta, c_xi, th + np.pi, f) == \
             pytest.approx(k, rel=1e-10, abs=1e-6)
         u = rng.normal(0, 1e-5, 8)
-        crack_force(u, th, f, dk_eta, dk_xi, out)
+        crack_force(u, flat, 0, th, f, out)
         assert out == pytest.approx((k_closed - k) @ u, rel=1e-9, abs=1e-12)
+        # the static deflection adds to the dynamic one
+        us = rng.normal(0, 1e-5, 8)
+        crack_force(u, crack_values(dk_eta, dk_xi, us), 0, th, f, out)
+        assert out == pytest.approx((k_closed - k) @ (u + us), rel=1e-9, abs=1e-12)
     # crack along +y: bending in y loses c_η's stiffness, bending in z c_ξ's
     k = cracked_element_stiffness(EI, L, a, c_eta, c_xi, 0.0, 1.0)
     u_y = np.array([0, 0, 0, 0, 1e-5, 0, 0, 0.0])      # end 2 moves along y
