@@ -16,8 +16,8 @@ def register(kind: FaultKind) -> FaultKind:
 
 def _load() -> None:
     # Each kind's module registers itself on import (13c: add yours here).
-    from rig_nodes.faults import (looseness, misalignment, rub,  # noqa: F401
-                                  unbalance_change)
+    from rig_nodes.faults import (crack, intershaft_bearing, looseness,  # noqa: F401
+                                  misalignment, rub, unbalance_change)
 
 
 _load()

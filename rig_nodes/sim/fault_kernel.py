@@ -14,7 +14,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from rig_nodes.faults import looseness, misalignment, rub, unbalance_change
+from rig_nodes.faults import (crack, intershaft_bearing, looseness, misalignment, rub,
+                              unbalance_change)
 
 
 @njit(cache=True)
@@ -28,6 +29,10 @@ def _dispatch(code, p, st, t, u, v, psi, omega, wdot, out):
         rub.force(p, st, t, u, v, psi, omega, wdot, out)
     elif code == looseness.CODE:
         looseness.force(p, st, t, u, v, psi, omega, wdot, out)
+    elif code == intershaft_bearing.CODE:
+        intershaft_bearing.force(p, st, t, u, v, psi, omega, wdot, out)
+    elif code == crack.CODE:
+        crack.force(p, st, t, u, v, psi, omega, wdot, out)
 
 
 @njit(cache=True)
