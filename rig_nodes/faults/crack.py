@@ -29,11 +29,11 @@ import math
 
 import numpy as np
 from numba import njit
+
+from rig_nodes import validation as v
 from rig_nodes.faults.model import FaultForce, FaultKind
 from rig_nodes.faults.registry import register
 from rig_nodes.faults.spec import Param
-
-from rig_nodes import validation as v
 from rig_nodes.model.breathing_crack import (
     BREATHING_MODELS,
     CRACK_VALUES,

@@ -37,12 +37,12 @@ import math
 
 import numpy as np
 from numba import njit
+
+from rig_nodes import validation as v
 from rig_nodes.faults.model import FaultForce, FaultKind
 from rig_nodes.faults.points import effective_mass
 from rig_nodes.faults.registry import register
 from rig_nodes.faults.spec import Param
-
-from rig_nodes import validation as v
 from rig_nodes.model.elements import InterShaftBearing
 from rig_nodes.model.gravity import STANDARD_GRAVITY, static_deflection
 from rig_nodes.model.rolling_bearing import (
