@@ -12,7 +12,8 @@ The crack turns with its shaft, pointing at θ = Ψ + β (β: its angle from the
 keyphasor mark). It breathes with the angle ψ = θ − φ_t between it and the fibre the
 rotor's weight stretches at its section (φ_t from the curvature of the healthy
 static deflection there: weight dominance), the open fraction f(ψ) being Mayes &
-Davies's (1 + cos ψ)/2 or Gasch's switch (open while cos ψ > 0). In the element's
+Davies's (1 + cos ψ)/2 or Gasch's switch (open while cos ψ > 0, spread over
+|cos ψ| < 0.05). In the element's
 coordinates u (both ends' y, z, θy, θz) the fault adds the stiffness the crack takes
 away, evaluated at the absolute deflection (static + dynamic):
 
@@ -40,6 +41,7 @@ from rig_nodes.model.breathing_crack import (
     GASCH,
     MAX_DEPTH_RATIO,
     STEEL_E,
+    SWITCH_WIDTH,
     beam_curvature,
     crack_compliance,
     crack_force,
@@ -85,7 +87,7 @@ def force(p, state, t, u, v, psi, omega, wdot, out):
     theta = psi[int(p[_ROTOR])] + p[_BETA]
     c = math.cos(theta - p[_PHI_T])
     if p[_MODEL] == GASCH:
-        f = 1.0 if c > 0.0 else 0.0
+        f = min(1.0, max(0.0, 0.5 + c / (2.0 * SWITCH_WIDTH)))
     else:
         f = 0.5 * (1.0 + c)
     crack_force(u, p, _US, theta, f, out)

@@ -34,7 +34,11 @@ tension at the crack section, the open fraction f(ψ) multiplies the loss of sti
 in the crack's rotating frame, K(ψ) = K_closed − f(ψ) (K_closed − K_open):
 
   Mayes & Davies (cosine):   f = (1 + cos ψ) / 2
-  Gasch (hinge, switching):  f = 1 if cos ψ > 0 else 0
+  Gasch (hinge, switching):  f = 1 if cos ψ > 0 else 0, here with the switch spread over
+                             |cos ψ| < ε = 0.05 (±2.9° of shaft angle, a linear ramp
+                             f = ½ + cos ψ / 2ε): an instant switch is a force jump
+                             that no fixed-step scheme integrates to better than O(Δt)
+                             (ROSS smooths it too, by an 18-term Fourier series).
 
 I. W. Mayes, W. G. R. Davies, "Analysis of the response of a multi-rotor-bearing system
 containing a transverse crack in a rotor", J. Vib. Acoust. Stress Reliab. Des. 106
@@ -55,6 +59,7 @@ STEEL_E = 2.06e11     # Pa: the shafts of config/rotor.yaml are steel
 STEEL_NU = 0.3
 MAX_DEPTH_RATIO = 0.5  # a/D: beyond, the open-crack LEFM integrals are not valid
 MAYES, GASCH = 0, 1
+SWITCH_WIDTH = 0.05    # ε of the Gasch switch, in cos ψ (see the module docstring)
 BREATHING_MODELS = {"mayes": MAYES, "gasch": GASCH}
 
 
@@ -147,7 +152,7 @@ def breathing(psi, model: int):
     c = np.cos(psi)
     if model == MAYES:
         return 0.5 * (1.0 + c)
-    return np.where(c > 0.0, 1.0, 0.0)
+    return np.clip(0.5 + c / (2.0 * SWITCH_WIDTH), 0.0, 1.0)
 
 
 def cracked_element_stiffness(EI: float, length: float, position: float, c_eta: float,

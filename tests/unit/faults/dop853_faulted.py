@@ -85,8 +85,8 @@ def _rhs(t, x, a_k, a_c, f_lp, f_hp, w_lp, w_hp, kind, fp, rows, q_s, mats):
         c = math.cos(theta - fp[2])
         if fp[3] == 0:
             f_open = 0.5 * (1.0 + c)
-        else:
-            f_open = 1.0 if c > 0 else 0.0
+        else:                       # Gasch's switch, spread over |cos ψ| < 0.05
+            f_open = min(1.0, max(0.0, 0.5 + c / 0.1))
         qa = q + q_s
         acc += f_open * (mats[0] @ qa + math.cos(2 * theta) * (mats[1] @ qa)
                          + math.sin(2 * theta) * (mats[2] @ qa))

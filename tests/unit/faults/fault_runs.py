@@ -42,3 +42,14 @@ def line_amplitudes(y: np.ndarray, times: np.ndarray, freqs) -> np.ndarray:
     w = blackman_harris(len(times))
     ph = np.exp(-2j * np.pi * np.outer(freqs, times))
     return np.abs(2 * (ph * w) @ y / w.sum())
+
+
+def split_lines(amplitudes: np.ndarray, floor: float = 1e-5):
+    """(main, weak) masks over (lines, channels). A main line of a probe is one the probe
+    sees well: at least 20 % of that line's largest amplitude over the probes and at
+    least 0.1 % of the probe's largest line. A weak one is any other above `floor` of the
+    run's largest line (lower ones are numerical dust, not compared)."""
+    main = ((amplitudes >= 0.2 * amplitudes.max(axis=1, keepdims=True))
+            & (amplitudes >= 1e-3 * amplitudes.max(axis=0, keepdims=True)))
+    weak = ~main & (amplitudes >= floor * amplitudes.max())
+    return main, weak

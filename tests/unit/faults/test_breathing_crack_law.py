@@ -78,10 +78,14 @@ def test_breathing_functions():
     m = np.fft.rfft(breathing(th, MAYES)) / n
     assert abs(m[0]) == pytest.approx(0.5) and 2 * abs(m[1]) == pytest.approx(0.5)
     assert np.abs(m[2:]).max() < 1e-12
+    # (the switch spread over |cos ψ| < 0.05 changes the low harmonics by < 0.1 %)
     g = np.fft.rfft(breathing(th + 1e-9, GASCH)) / n
     assert 2 * abs(g[1]) == pytest.approx(2 / np.pi, rel=1e-3)
     assert 2 * abs(g[3]) == pytest.approx(2 / (3 * np.pi), rel=1e-2)
     assert abs(g[2]) < 1e-3
+    # outside the spread it is the switch
+    far = psi[np.abs(np.cos(psi)) > 0.05]
+    assert np.array_equal(breathing(far, GASCH), (np.cos(far) > 0).astype(float))
 
 
 def test_rotating_stiffness_symmetry_and_fast_force():

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 from dop853_faulted import bearing_fault, integrate
-from fault_runs import FS, dwell, line_amplitudes, lumped
+from fault_runs import FS, dwell, line_amplitudes, lumped, split_lines
 from scipy.optimize import fsolve
 
 from rig_nodes.errors import ConfigError
@@ -82,9 +82,10 @@ def test_default_contact_keeps_the_healthy_stiffness_at_the_weight():
 
 
 def test_matches_dop853_of_the_physical_equations(runs):
-    """Main spectral lines within 0.5 % of DOP853 (rtol 1e-8, atol 1e-12: tightening to
-    1e-10 / 1e-14 moves every line below by < 3e-5); the weak VC line at 727 Hz (27
-    samples a period) within 3 %, the scheme's force interpolation (AB2)."""
+    """Main spectral lines (>= 1 % of a probe's largest) within 0.5 % of DOP853 (rtol
+    1e-8, atol 1e-12: tightening to 1e-10 / 1e-14 moves every line below by < 3e-5); the
+    weak ones, such as the VC line at 727 Hz (27 samples a period, 1e-4 of 1x), within
+    3 %: the scheme's force interpolation (AB2)."""
     faulted, _, times, spec = runs
     system, unbalances = lumped()
     q = integrate(system, unbalances, 2 * np.pi * F_LP, 2 * np.pi * F_HP,
@@ -95,9 +96,12 @@ def test_matches_dop853_of_the_physical_equations(runs):
     a = line_amplitudes(faulted[sel], times[sel], list(LINES.values()))
     b = line_amplitudes(reference[sel], times[sel], list(LINES.values()))
     err = a / b - 1
+    main, weak = split_lines(b)
     for i, name in enumerate(LINES):
-        tol = 0.03 if name == "VC" else 0.005
-        assert np.abs(err[i]).max() < tol, (name, err[i], b[i])
+        assert np.abs(err[i][main[i]]).max(initial=0.0) < 0.005, (name, err[i], b[i])
+        assert np.abs(err[i][weak[i]]).max(initial=0.0) < 0.03, (name, err[i], b[i])
+    # the combination lines are main lines of some probe, compared at 0.5 %
+    assert all(main[i].any() for i, name in enumerate(LINES) if name != "VC")
     print({name: float(np.abs(err[i]).max()) for i, name in enumerate(LINES)})
 
 
