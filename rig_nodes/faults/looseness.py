@@ -17,8 +17,11 @@ responses of unbalanced rotor/bearing/stator systems with looseness or rubs",
 Chaos Solitons Fractals 5(9) 1683-1704; Ehrich, F.F. (1988) "High order
 subharmonic response of high speed rotors in bearing clearance", J. Vib.
 Acoust. 110 9-16.
-Signature: harmonics 2x, 3x (the kinked spring) and, running near twice a
-critical speed, a 1/2x sub-harmonic.
+The kink is integrated with sub-steps (sqrt((k_s − k_r)/m) Δt/substeps <= 0.02).
+Signature: harmonics 2x, 3x (the kinked spring) while the 1x orbit opens and
+closes the gap. The literature's 1/2x sub-harmonic near twice a critical speed
+needs a stiffness jump large against the rest of the rotor; with the default
+rotor's supports a scan of 6400..8400 r/min LP did not show it (docs/faults.md).
 """
 
 from __future__ import annotations
@@ -30,18 +33,18 @@ from numba import njit
 
 from rig_nodes.errors import ConfigError
 from rig_nodes.faults.model import FaultForce, FaultKind
-from rig_nodes.faults.points import radial_rows
+from rig_nodes.faults.points import effective_mass, radial_rows
 from rig_nodes.faults.registry import register
 from rig_nodes.faults.spec import Param
 from rig_nodes.model.elements import GroundSupport
 
 CODE = 4
 PARAMS = (
-    Param("support", "", "B1", "ground support that has come loose"),
-    Param("gap_um", "um", 50.0, "gap δ before the support spring takes load", 0.1, 5000.0),
+    Param("support", "", "B5", "ground support that has come loose"),
+    Param("gap_um", "um", 10.0, "gap δ before the support spring takes load", 0.1, 5000.0),
     Param("stiffness_ratio", "1", 0.05, "stiffness inside the gap / support stiffness", 0.0,
           1.0),
-    Param("preload_n", "N", 200.0, "side load on the rotor at the support", 0.0, 1.0e5),
+    Param("preload_n", "N", 20.0, "side load on the rotor at the support", 0.0, 1.0e5),
     Param("preload_angle_deg", "deg", -90.0, "direction of the side load, from +y (-90: -z)",
           -360.0, 360.0),
 )
@@ -76,13 +79,17 @@ def build(system, params: dict, where: str) -> FaultForce:
     return FaultForce(rows, np.array([params["gap_um"] * 1e-6, params["stiffness_ratio"],
                                       support.ky, support.kz, f * math.cos(a),
                                       f * math.sin(a)]),
-                      stiff_rate=0.0)
+                      stiff_rate=math.sqrt(max(support.ky, support.kz)
+                                           * (1.0 - params["stiffness_ratio"])
+                                           / effective_mass(system, rows)))
 
 
 KIND = register(FaultKind(
     name="support_looseness", code=CODE,
     summary="a ground support with a gap and a side load (piecewise stiffness)",
-    params=PARAMS, build=build,
+    params=PARAMS, build=build, force=force,
     source="Goldman & Muszynska (1991) ASME DE-35; Muszynska & Goldman (1995) Chaos Solitons "
            "Fractals 5(9); Ehrich (1988) J. Vib. Acoust. 110",
-    signature="harmonics 2x, 3x; 1/2x sub-harmonic near twice a critical speed"))
+    signature="harmonics 2x, 3x while the orbit opens and closes the gap; the literature's "
+              "1/2x near twice a critical needs a stiffness jump the default rotor's soft "
+              "supports do not give (docs/faults.md)"))
