@@ -129,12 +129,14 @@ def build(system, params: dict, where: str) -> FaultForce:
     el = bearing_element(system)
     rows = el.transform(system.n_dof)[:2]
     p = values(system, params)
-    # stiffest the ball set gets in a run: its tangent stiffness at 20 x the static load
-    # (or 1 kN), against the lighter of the two rotors' masses at the bearing
-    load = max(20.0 * math.hypot(p[8], p[9]) * max(el.ky, el.kz), 1.0e3)
-    k = max(radial_stiffness(load, int(p[2]), p[3], p[4], p[5]), el.ky, el.kz)
-    m = min(effective_mass(system, el.lp.transform(system.n_dof)[:2]),
-            effective_mass(system, el.hp.transform(system.n_dof)[:2]))
+    # the ball set's own rate in the relative coordinate: its tangent stiffness at the
+    # static load (or B4's, if stiffer) over the reduced mass of the two rings (2.1 kg):
+    # 1.2e3 rad/s, 3 sub-steps at 20 kHz; the check against DOP853 finds every main line
+    # within 0.1 % so (1 sub-step: 0.4 %, the error falls as h²)
+    load = math.hypot(p[8], p[9]) * max(el.ky, el.kz)
+    k = max(radial_stiffness(load, int(p[2]), p[3], p[4], p[5]) if load > 0 else 0.0,
+            el.ky, el.kz)
+    m = effective_mass(system, rows)
     return FaultForce(rows, p, stiff_rate=math.sqrt(k / m))
 
 

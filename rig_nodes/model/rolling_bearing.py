@@ -86,8 +86,10 @@ def contact_force(dy, dz, phi_cage, n, clearance, c_contact, exponent):
     (dy, dz) of the inner ring's centre from the outer ring's, m, and cage angle rad.
 
     The element angles are advanced by one rotation per element (two multiplications)
-    instead of n cos/sin pairs: at n <= 64 the round-off stays below 1e-14 rad.
+    instead of n cos/sin pairs: at n <= 64 the round-off stays below 1e-14 rad; a ball's
+    δ^{3/2} is δ √δ (a square root is several times cheaper than a power).
     """
+    ball = exponent == 1.5
     step_c = math.cos(2.0 * math.pi / n)
     step_s = math.sin(2.0 * math.pi / n)
     c = math.cos(phi_cage)
@@ -97,7 +99,7 @@ def contact_force(dy, dz, phi_cage, n, clearance, c_contact, exponent):
     for _ in range(n):
         d = dy * c + dz * s - clearance
         if d > 0.0:
-            f = c_contact * d ** exponent
+            f = c_contact * d * math.sqrt(d) if ball else c_contact * d ** exponent
             fy -= f * c
             fz -= f * s
         c, s = c * step_c - s * step_s, s * step_c + c * step_s
