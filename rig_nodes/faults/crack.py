@@ -32,6 +32,7 @@ import numpy as np
 from numba import njit
 
 from rig_nodes import validation as v
+from rig_nodes.errors import ConfigError
 from rig_nodes.faults.model import FaultForce, FaultKind
 from rig_nodes.faults.registry import register
 from rig_nodes.faults.spec import Param
@@ -93,16 +94,19 @@ def force(p, state, t, u, v, psi, omega, wdot, out):
     crack_force(u, p, _US, theta, f, out)
 
 
-def shaft_element(system, name: str) -> BeamConnector:
+def shaft_element(system, name: str, where: str = "crack") -> BeamConnector:
     for el in system.elements:
         if isinstance(el, BeamConnector) and el.name == name:
             return el
-    raise ValueError(f"the {system.name} model has no beam element {name!r} (the crack needs "
-                     f"the lumped model's coupling or hp_shaft beam)")
+    # The FE model's shafts are thin tubes (d_i/d_o = 0.9): the local flexibility used
+    # here is that of a crack in a solid section.
+    raise ConfigError(f"{where}.shaft = {name!r}: the {system.name} model has no {name} beam "
+                      f"element; the crack (a solid section's local flexibility) acts on "
+                      f"the lumped model's beams: use the lumped model")
 
 
-def values(system, params: dict) -> np.ndarray:
-    el = shaft_element(system, params["shaft"])
+def values(system, params: dict, where: str = "crack") -> np.ndarray:
+    el = shaft_element(system, params["shaft"], where)
     n = system.n_dof
     rows = el.transform(n)
     L, EI = el.length, el.EI
@@ -122,8 +126,8 @@ def values(system, params: dict) -> np.ndarray:
 
 
 def build(system, params: dict, where: str) -> FaultForce:
-    el = shaft_element(system, params["shaft"])
-    return FaultForce(el.transform(system.n_dof), values(system, params))
+    el = shaft_element(system, params["shaft"], where)
+    return FaultForce(el.transform(system.n_dof), values(system, params, where))
 
 
 KIND = register(FaultKind(

@@ -119,3 +119,13 @@ def test_runup_resonances_at_half_and_third_of_the_critical_speed():
             assert min(abs(rpm[i] - c) for c in crossings) < 0.02 * rpm[i], (order, ch)
         # the healthy rotor has no such line
         assert amp.max() > 100 * amp_h.max()
+
+
+def test_fe_model_refused_with_one_line():
+    from rig_nodes.model import load_rotor_config
+    from rig_nodes.model.fe import build_fe
+    cfg = load_rotor_config()
+    system = build_fe(cfg)
+    with pytest.raises(ConfigError, match=r"crack\.shaft = 'coupling'.*lumped") as err:
+        Simulator(system, [], SimConfig(), faults=[check_spec(FaultSpec("crack", {}))])
+    assert "\n" not in str(err.value)

@@ -135,3 +135,23 @@ def test_cage_speed_follows_both_rings():
     swapped = 12 * cage_hz(F_HP, F_LP)
     assert abs(swapped - LINES["VC"]) > 30
     assert peak_hz(y[sel, 6], t[sel]) == pytest.approx(swapped, abs=0.5)
+
+
+def test_acts_on_the_fe_model_too():
+    """B4 is an element of the FE model as well: the same fault runs there (named points,
+    the FE DOF labels give the weight) and changes the response."""
+    from rig_nodes.model import default_unbalances, load_rotor_config
+    from rig_nodes.model.fe import build_fe
+    from rig_nodes.sim import SimConfig, Simulator
+    cfg = load_rotor_config()
+    system = build_fe(cfg)
+    w = (2 * np.pi * F_LP, 2 * np.pi * F_HP)
+    out = []
+    for faults in (None, [check_spec(FaultSpec("intershaft_bearing", {}))]):
+        sim = Simulator(system, default_unbalances(cfg), SimConfig(initial_speed=w),
+                        faults=faults)
+        sim.set_setpoint(*w)
+        out.append(sim.run(1000).probes_um)
+    healthy, faulted = out
+    assert np.all(np.isfinite(faulted))
+    assert np.abs(faulted - healthy).max() > 0.01 * np.abs(healthy).max()
