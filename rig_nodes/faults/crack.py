@@ -14,10 +14,17 @@ rotor's weight stretches at its section (φ_t from the curvature of the healthy
 static deflection there: weight dominance), the open fraction f(ψ) being Mayes &
 Davies's (1 + cos ψ)/2 or Gasch's switch (open while cos ψ > 0, spread over
 |cos ψ| < 0.05). In the element's
-coordinates u (both ends' y, z, θy, θz) the fault adds the stiffness the crack takes
+coordinates (both ends' y, z, θy, θz) the fault adds the stiffness the crack takes
 away, evaluated at the absolute deflection (static + dynamic):
 
     f = f(ψ) Rᵀ(θ) [ΔK_η ⊕ ΔK_ξ] R(θ) (u_s + u),    ΔK = K_0 − K_open
+
+A hinge in series takes away a rank-one stiffness per plane, ΔK = κ m mᵀ with m the
+beam's bending moment at the crack section per unit end displacement, so the fault
+acts through two coordinates only, the bending moments (M_y, M_z) at the section
+(rows = m applied to each plane of the element), and its generalised forces are the
+hinge rotations Rᵀ diag(f κ_η, f κ_ξ) R (M_s + M) (four times less work per step
+than the element's eight DOFs).
 
 Signature: 1x, 2x, 3x of the cracked shaft (the switch also 4x, 5x ...: odd and even
 harmonics), resonances in a run-up where 2x and 3x cross a mode, i.e. at 1/2 and 1/3
@@ -38,16 +45,14 @@ from rig_nodes.faults.registry import register
 from rig_nodes.faults.spec import Param
 from rig_nodes.model.breathing_crack import (
     BREATHING_MODELS,
-    CRACK_VALUES,
     GASCH,
     MAX_DEPTH_RATIO,
     STEEL_E,
     SWITCH_WIDTH,
-    beam_curvature,
     crack_compliance,
     crack_force,
-    crack_stiffness_loss,
-    crack_values,
+    hinge_loss_factor,
+    moment_rows,
     solid_radius,
     tension_direction,
 )
@@ -72,9 +77,9 @@ PARAMS = (
           "its sag opens the crack; 0 = no static deflection (the crack still breathes "
           "with the shaft angle, from the -z side)", 0.0, 100.0),
 )
-# layout of the force function's numbers: 4 of the crack's, then crack_values
-_ROTOR, _BETA, _PHI_T, _MODEL, _US = 0, 1, 2, 3, 4
-N_VALUES = _US + CRACK_VALUES
+# layout of the force function's numbers
+_ROTOR, _BETA, _PHI_T, _MODEL, _MS, _KAPPA = 0, 1, 2, 3, 4, 6
+N_VALUES = 8
 
 
 def validate(params: dict, where: str) -> None:
@@ -91,7 +96,8 @@ def force(p, state, t, u, v, psi, omega, wdot, out):
         f = min(1.0, max(0.0, 0.5 + c / (2.0 * SWITCH_WIDTH)))
     else:
         f = 0.5 * (1.0 + c)
-    crack_force(u, p, _US, theta, f, out)
+    out[0], out[1] = crack_force(u[0] + p[_MS], u[1] + p[_MS + 1], theta, f, p[_KAPPA],
+                                 p[_KAPPA + 1])
 
 
 def shaft_element(system, name: str, where: str = "crack") -> BeamConnector:
@@ -107,27 +113,31 @@ def shaft_element(system, name: str, where: str = "crack") -> BeamConnector:
 
 def values(system, params: dict, where: str = "crack") -> np.ndarray:
     el = shaft_element(system, params["shaft"], where)
-    n = system.n_dof
-    rows = el.transform(n)
+    rows = moment_rows(el.EI, el.length, params["position"] * el.length) @ el.transform(
+        system.n_dof)
     L, EI = el.length, el.EI
     radius = (0.5e-3 * params["diameter_mm"] if params["diameter_mm"]
               else solid_radius(EI, STEEL_E))
     c_eta, c_xi = crack_compliance(params["depth_ratio"], radius, STEEL_E)
     position = params["position"] * L
-    dk_eta, dk_xi = crack_stiffness_loss(EI, L, position, c_eta, c_xi)
     g = params["gravity_m_s2"]
-    # the tension side: from the weight's sag (any g > 0 gives the same direction)
-    u_sag = rows @ static_deflection(system, g if g > 0 else STANDARD_GRAVITY)
-    phi_t = tension_direction(*beam_curvature(u_sag, L, position))
-    u_s = u_sag if g > 0 else np.zeros(8)
-    head = [0.0 if SHAFTS[params["shaft"]] == "LP" else 1.0, math.radians(params["angle_deg"]),
-            phi_t, float(BREATHING_MODELS[params["breathing"]])]
-    return np.concatenate([head, crack_values(dk_eta, dk_xi, u_s)])
+    # the tension side: from the weight's sag (any g > 0 gives the same direction);
+    # the moment at the section is EI times its curvature
+    m_sag = rows @ static_deflection(system, g if g > 0 else STANDARD_GRAVITY)
+    phi_t = tension_direction(m_sag[0], m_sag[1])
+    m_s = m_sag if g > 0 else np.zeros(2)
+    return np.array([0.0 if SHAFTS[params["shaft"]] == "LP" else 1.0,
+                     math.radians(params["angle_deg"]), phi_t,
+                     float(BREATHING_MODELS[params["breathing"]]), m_s[0], m_s[1],
+                     hinge_loss_factor(EI, L, position, c_eta),
+                     hinge_loss_factor(EI, L, position, c_xi)])
 
 
 def build(system, params: dict, where: str) -> FaultForce:
     el = shaft_element(system, params["shaft"], where)
-    return FaultForce(el.transform(system.n_dof), values(system, params, where))
+    rows = moment_rows(el.EI, el.length, params["position"] * el.length) @ el.transform(
+        system.n_dof)
+    return FaultForce(rows, values(system, params, where))
 
 
 KIND = register(FaultKind(

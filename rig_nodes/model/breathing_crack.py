@@ -176,55 +176,52 @@ def cracked_element_stiffness(EI: float, length: float, position: float, c_eta: 
     return out
 
 
-def crack_values(dk_eta: np.ndarray, dk_xi: np.ndarray, u_static=None) -> np.ndarray:
-    """The flat numbers `crack_force` reads: static deflection u_s (8), ΔK_η, ΔK_ξ (4×4
-    each, row-major)."""
-    us = np.zeros(8) if u_static is None else np.asarray(u_static, dtype=float)
-    return np.concatenate([us, np.ravel(dk_eta), np.ravel(dk_xi)])
+def section_moment_row(EI: float, length: float, position: float) -> np.ndarray:
+    """m (4,): the bending moment EI w'' at `position` of the healthy beam per unit
+    (w1, φ1, w2, φ2), by the cubic Hermite shape functions."""
+    xi, L = position / length, length
+    return EI * np.array([(-6 + 12 * xi) / L ** 2, (-4 + 6 * xi) / L, (6 - 12 * xi) / L ** 2,
+                          (-2 + 6 * xi) / L])
 
 
-CRACK_VALUES = 40      # len(crack_values(...))
+def hinge_loss_factor(EI: float, length: float, position: float, compliance: float) -> float:
+    """κ with K_0 − K_hinge(c) = κ m mᵀ (m = `section_moment_row`), N⁻¹m⁻¹.
+
+    A hinge in series changes the flexibility by one dyad (the end loads act on it only
+    through the moment at its section), so the stiffness it takes away is rank one
+    (Sherman-Morrison): a crack acts through the bending moment at its section alone.
+    """
+    # Sherman-Morrison on the end-2 flexibility: κ = c / (1 + c g), g = rᵀ K22 r the
+    # stiffness the healthy beam offers the hinge's rotation, r = (L − a, 1):
+    # g = EI (4 L² − 12 a (L − a)) / L³ (between EI/L at mid-span and 4 EI/L at an end)
+    L, a = length, position
+    g = EI * (4 * L * L - 12 * a * (L - a)) / L ** 3
+    return compliance / (1.0 + compliance * g)
 
 
 @njit(cache=True)
-def crack_force(u, p, base, theta, f_open, out):
-    """Generalised force (8,) the open crack adds on the element's local DOFs: +f (K_closed −
-    K_open) (u_s + u) in the crack's frame (the stiffness the crack takes away), written
-    into out. p[base:base + 40] = `crack_values` (u_s, ΔK_η, ΔK_ξ); theta: the crack's
-    direction, rad. Scalar code, no temporaries: it runs once per integrator step."""
+def crack_force(m_y, m_z, theta, f_open, kappa_eta, kappa_xi):
+    """The open crack's action in the coordinates of the bending moment at its section,
+    (M_y, M_z) = absolute moments in the y- and z-bending planes, N·m: returns the
+    conjugate generalised forces, i.e. the hinge rotations (rad) the open crack adds,
+    R(θ)ᵀ diag(f κ_η, f κ_ξ) R(θ) (M_y, M_z). θ: the crack's direction, rad."""
     c = math.cos(theta)
     s = math.sin(theta)
-    w0 = u[0] + p[base]
-    w1 = u[1] + p[base + 1]
-    w2 = u[2] + p[base + 2]
-    w3 = u[3] + p[base + 3]
-    w4 = u[4] + p[base + 4]
-    w5 = u[5] + p[base + 5]
-    w6 = u[6] + p[base + 6]
-    w7 = u[7] + p[base + 7]
-    # per end: (w, φ) in the y-plane = (y, θz), in the z-plane = (z, −θy); rotated into
-    # the crack's plane (e, towards the crack) and the plane along its front (x)
-    e = (c * w0 + s * w1, c * w3 - s * w2, c * w4 + s * w5, c * w7 - s * w6)
-    x = (-s * w0 + c * w1, -s * w3 - c * w2, -s * w4 + c * w5, -s * w7 - c * w6)
-    ke = base + 8
-    kx = base + 24
-    for end in range(2):
-        r_w = 4 * (2 * end)
-        r_p = 4 * (2 * end + 1)
-        pe_w = 0.0
-        pe_p = 0.0
-        px_w = 0.0
-        px_p = 0.0
-        for j in range(4):
-            pe_w += p[ke + r_w + j] * e[j]
-            pe_p += p[ke + r_p + j] * e[j]
-            px_w += p[kx + r_w + j] * x[j]
-            px_p += p[kx + r_p + j] * x[j]
-        # back to (y, z, θy, θz): the transposed plane selectors
-        out[4 * end] = f_open * (c * pe_w - s * px_w)
-        out[4 * end + 1] = f_open * (s * pe_w + c * px_w)
-        out[4 * end + 2] = -f_open * (s * pe_p + c * px_p)
-        out[4 * end + 3] = f_open * (c * pe_p - s * px_p)
+    m_eta = c * m_y + s * m_z
+    m_xi = -s * m_y + c * m_z
+    r_eta = f_open * kappa_eta * m_eta
+    r_xi = f_open * kappa_xi * m_xi
+    return c * r_eta - s * r_xi, s * r_eta + c * r_xi
+
+
+def moment_rows(EI: float, length: float, position: float) -> np.ndarray:
+    """(2, 8): (M_y, M_z) at the crack section from the element's local DOFs (both ends'
+    y, z, θy, θz); the y-plane's (w, φ) is (y, θz), the z-plane's (z, −θy)."""
+    m = section_moment_row(EI, length, position)
+    rows = np.zeros((2, 8))
+    rows[0, [0, 3, 4, 7]] = m
+    rows[1, [1, 2, 5, 6]] = m * np.array([1.0, -1.0, 1.0, -1.0])
+    return rows
 
 
 def tension_direction(curvature_y: float, curvature_z: float) -> float:
@@ -232,16 +229,3 @@ def tension_direction(curvature_y: float, curvature_z: float) -> float:
     centre line bends with curvatures (y'', z''): a beam curving towards +y
     (y'' > 0) stretches its −y side."""
     return math.atan2(-curvature_z, -curvature_y)
-
-
-def beam_curvature(u: np.ndarray, length: float, position: float) -> tuple[float, float]:
-    """(y'', z'') at `position` of a beam element from its local end DOFs (8,), by the
-    cubic Hermite shape functions of the Euler-Bernoulli element."""
-    xi = position / length
-    L = length
-    # second derivatives of N1..N4 (w1, φ1, w2, φ2) with respect to x
-    d2 = np.array([(-6 + 12 * xi) / L ** 2, (-4 + 6 * xi) / L, (6 - 12 * xi) / L ** 2,
-                   (-2 + 6 * xi) / L])
-    wy = np.array([u[0], u[3], u[4], u[7]])
-    wz = np.array([u[1], -u[2], u[5], -u[6]])
-    return float(d2 @ wy), float(d2 @ wz)

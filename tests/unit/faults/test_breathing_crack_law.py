@@ -8,14 +8,15 @@ import pytest
 from rig_nodes.model.breathing_crack import (
     GASCH,
     MAYES,
-    beam_curvature,
     breathing,
     crack_force,
     crack_stiffness_loss,
-    crack_values,
     cracked_element_stiffness,
     dimensionless_compliance,
+    hinge_loss_factor,
     hinged_beam_stiffness,
+    moment_rows,
+    section_moment_row,
     tension_direction,
 )
 from rig_nodes.model.elements import euler_bernoulli_stiffness
@@ -98,8 +99,12 @@ def test_rotating_stiffness_symmetry_and_fast_force():
     dk_eta, dk_xi = crack_stiffness_loss(EI, L, a, c_eta, c_xi)
     for m in (dk_eta, dk_xi):
         assert np.linalg.eigvalsh(0.5 * (m + m.T)).min() > -1e-9 * np.abs(m).max()
-    out = np.empty(8)
-    flat = crack_values(dk_eta, dk_xi)
+    # a hinge takes away a rank-one stiffness: κ m mᵀ, m the moment at its section
+    m = section_moment_row(EI, L, a)
+    k_eta, k_xi = hinge_loss_factor(EI, L, a, c_eta), hinge_loss_factor(EI, L, a, c_xi)
+    assert dk_eta == pytest.approx(k_eta * np.outer(m, m), rel=1e-9, abs=1e-9)
+    assert dk_xi == pytest.approx(k_xi * np.outer(m, m), rel=1e-9, abs=1e-9)
+    rows = moment_rows(EI, L, a)
     for _ in range(50):
         th, f = rng.uniform(-7, 7), rng.uniform(0, 1)
         k = cracked_element_stiffness(EI, L, a, c_eta, c_xi, th, f)
@@ -107,13 +112,11 @@ def test_rotating_stiffness_symmetry_and_fast_force():
         # the parametric 2x of an open crack
         assert cracked_element_stiffness(EI, L, a, c_eta, c_xi, th + np.pi, f) == \
             pytest.approx(k, rel=1e-10, abs=1e-6)
+        # the kernel's two-coordinate form (moments in, hinge rotations out) is the
+        # full element's stiffness loss
         u = rng.normal(0, 1e-5, 8)
-        crack_force(u, flat, 0, th, f, out)
-        assert out == pytest.approx((k_closed - k) @ u, rel=1e-9, abs=1e-12)
-        # the static deflection adds to the dynamic one
-        us = rng.normal(0, 1e-5, 8)
-        crack_force(u, crack_values(dk_eta, dk_xi, us), 0, th, f, out)
-        assert out == pytest.approx((k_closed - k) @ (u + us), rel=1e-9, abs=1e-12)
+        r = crack_force(*(rows @ u), th, f, k_eta, k_xi)
+        assert rows.T @ np.array(r) == pytest.approx((k_closed - k) @ u, rel=1e-9, abs=1e-12)
     # crack along +y: bending in y loses c_η's stiffness, bending in z c_ξ's
     k = cracked_element_stiffness(EI, L, a, c_eta, c_xi, 0.0, 1.0)
     u_y = np.array([0, 0, 0, 0, 1e-5, 0, 0, 0.0])      # end 2 moves along y
@@ -130,11 +133,11 @@ def test_tension_side_of_a_sagging_beam():
     dw = lambda s: -1e-4 * math.pi / L * math.cos(math.pi * s / L)
     # local (y, z, θy, θz) at the ends: z-plane slope is −θy
     u = np.array([0, w(0), -dw(0), 0, 0, w(L), -dw(L), 0])
-    ky, kz = beam_curvature(u, L, x)
-    assert ky == 0.0 and kz > 0
-    assert tension_direction(ky, kz) == pytest.approx(-math.pi / 2)
+    my, mz = moment_rows(EI, L, x) @ u          # EI × curvature at x
+    assert my == 0.0 and mz > 0
+    assert tension_direction(my, mz) == pytest.approx(-math.pi / 2)
     # cubic Hermite interpolation is exact for a cubic
     p = lambda s: 1e-3 * (s ** 3 - 0.5 * s ** 2)
     dp = lambda s: 1e-3 * (3 * s ** 2 - s)
     u = np.array([p(0), 0, 0, dp(0), p(L), 0, 0, dp(L)])
-    assert beam_curvature(u, L, x)[0] == pytest.approx(1e-3 * (6 * x - 1), rel=1e-10)
+    assert (moment_rows(EI, L, x) @ u)[0] == pytest.approx(EI * 1e-3 * (6 * x - 1), rel=1e-10)
