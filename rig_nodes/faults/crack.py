@@ -144,7 +144,7 @@ KIND = register(FaultKind(
     name="crack", code=CODE,
     summary="breathing transverse crack in the coupling or the HP shaft: depth, position, "
             "breathing law (Mayes cosine or Gasch switch), opened by the rotor's sag",
-    params=PARAMS, build=build, validate=validate,
+    params=PARAMS, build=build, validate=validate, force=force,
     source="Papadopoulos & Dimarogonas (1987) J. Sound Vib. 117 (local flexibility); Mayes & "
            "Davies (1984) J. Vib. Acoust. 106 (cosine breathing); Gasch (1993) J. Sound Vib. "
            "160 (switching crack); Tada, Paris & Irwin (1973)",

@@ -129,22 +129,25 @@ def build(system, params: dict, where: str) -> FaultForce:
     el = bearing_element(system)
     rows = el.transform(system.n_dof)[:2]
     p = values(system, params)
-    # the ball set's own rate in the relative coordinate: its tangent stiffness at the
-    # static load (or B4's, if stiffer) over the reduced mass of the two rings (2.1 kg):
-    # 1.2e3 rad/s, 3 sub-steps at 20 kHz; the check against DOP853 finds every main line
-    # within 0.1 % so (1 sub-step: 0.4 %, the error falls as h²)
+    # The ball set's own rate in the relative coordinate: its tangent stiffness at the
+    # static load (or B4's, if stiffer) over the reduced mass of the two rings (2.1 kg),
+    # 1.2e3 rad/s. The integrator's rule (rate x sub-step <= 0.02) is for contacts whose
+    # force has a kink, which make the scheme first order there; the Hertz law is C¹
+    # at every contact (F ∝ δ^1.5: force and slope vanish together), so the scheme stays
+    # second order and half that rate suffices: 2 sub-steps at 20 kHz put every main
+    # line within 0.13 % of DOP853 (1: 0.41 %, 4: 0.04 %; the error falls as h²).
     load = math.hypot(p[8], p[9]) * max(el.ky, el.kz)
     k = max(radial_stiffness(load, int(p[2]), p[3], p[4], p[5]) if load > 0 else 0.0,
             el.ky, el.kz)
     m = effective_mass(system, rows)
-    return FaultForce(rows, p, stiff_rate=math.sqrt(k / m))
+    return FaultForce(rows, p, stiff_rate=0.5 * math.sqrt(k / m))
 
 
 KIND = register(FaultKind(
     name="intershaft_bearing", code=CODE,
     summary="B4 as a rolling-element bearing: clearance, Hertz contact of each element, cage "
             "turning with both rings (varying compliance, LP/HP combination lines)",
-    params=PARAMS, build=build, validate=validate,
+    params=PARAMS, build=build, validate=validate, force=force,
     source="Harris & Kotzalas (2006) Rolling Bearing Analysis; Fukata et al. (1985) Bull. "
            "JSME 28; Sunnersjö (1978) J. Sound Vib. 58; Harsha (2005) Mech. Syst. Signal "
            "Process. 19",
