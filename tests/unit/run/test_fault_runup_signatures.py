@@ -67,3 +67,18 @@ def test_unbalance_change_1x(tmp_path, healthy):
     faulty = peaks(tmp_path, "blade", "unbalance_change")        # 100 g mm on D1 from t = 0
     assert ratio(faulty, healthy, "1xLP", ("D1",)) > 1.05
     assert max(faulty[k] / healthy[k] for k in healthy if k.startswith("1xHP")) < 1.01
+
+
+def test_intershaft_bearing_harmonics(tmp_path, healthy):
+    """The ball set's nonlinearity mixes the unbalance responses: 2xLP (with HP = 1.5 LP
+    also 1xHP - 1xLP = 0.5xLP, 1xLP + 1xHP = 2.5xLP) where the linear rotor has none."""
+    faulty = peaks(tmp_path, "b4", "intershaft_bearing")
+    assert ratio(faulty, healthy, "2xLP") >= 10
+
+
+def test_crack_2x(tmp_path, healthy):
+    """The breathing crack in the coupling: 2xLP on the LP rotor's and the HP rotor's
+    probes (D1 sits beyond the stiff B1 support and sees little)."""
+    faulty = peaks(tmp_path, "crack", "crack")
+    for probe in ("D2", "D3", "D4"):
+        assert ratio(faulty, healthy, "2xLP", (probe,)) >= 10, probe
