@@ -19,7 +19,7 @@ so in the coordinate Δ = (y, z)_LP − (y, z)_HP at B4 the fault adds
 force on the inner ring). The angular stiffness and the damping of B4 stay.
 
 Default contact constant: 1.45e8 N/m^1.5 makes the bearing's tangent stiffness along
-the load line at the rotor's weight (50 N through B4, 26 µm deflection with the 5 µm
+the load line at the rotor's weight (50 N through B4, 31 µm deflection with the 5 µm
 clearance) 2.99e6 N/m, the calibrated healthy k_z, so the critical speeds stay close
 to Table 1's; across the load line the ball set is softer (1.6e6 N/m: only the
 loaded zone carries). A bare steel ball bearing of this size is stiffer (Harris:
