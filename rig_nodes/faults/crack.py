@@ -137,7 +137,9 @@ def build(system, params: dict, where: str) -> FaultForce:
     el = shaft_element(system, params["shaft"], where)
     rows = moment_rows(el.EI, el.length, params["position"] * el.length) @ el.transform(
         system.n_dof)
-    return FaultForce(rows, values(system, params, where))
+    # all modes: the loss acts through the shaft's own bending, whose modes (the HP
+    # shaft's at 1 and 2.4 kHz) lie above the simulator's modal cutoff
+    return FaultForce(rows, values(system, params, where), all_modes=True)
 
 
 KIND = register(FaultKind(

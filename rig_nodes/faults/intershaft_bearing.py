@@ -140,7 +140,9 @@ def build(system, params: dict, where: str) -> FaultForce:
     k = max(radial_stiffness(load, int(p[2]), p[3], p[4], p[5]) if load > 0 else 0.0,
             el.ky, el.kz)
     m = effective_mass(system, rows)
-    return FaultForce(rows, p, stiff_rate=0.5 * math.sqrt(k / m))
+    # all modes: the VC line (n x cage, 0.7 kHz at 3000 r/min) sits among the modes
+    # the simulator carries quasi-statically (B1's at 0.71 kHz)
+    return FaultForce(rows, p, stiff_rate=0.5 * math.sqrt(k / m), all_modes=True)
 
 
 KIND = register(FaultKind(

@@ -13,7 +13,10 @@ and a `build(system, params, where)` that returns a `FaultForce`:
 * ``stiff_rate``: sqrt(contact stiffness / effective mass), rad/s, of a stiff
   contact; the integrator sub-steps so that stiff_rate · step <= 0.02;
 * ``uses_displacement`` / ``uses_velocity``: whether the force reads u / v
-  (the integrator computes them only when some active fault does).
+  (the integrator computes them only when some active fault does);
+* ``all_modes``: the force has content near or above the linear kernel's modal
+  cutoff: its response is integrated on every mode, not the kept ones plus a
+  static residual.
 
 The force itself is a numba function of the kind's module,
 
@@ -46,6 +49,11 @@ class FaultForce:
     stiff_rate: float = 0.0        # rad/s of the stiffest contact (sets the sub-steps)
     uses_displacement: bool = True  # False: f depends on t, Ψ, Ω only (u is not computed)
     uses_velocity: bool = False     # True: the force reads v (computed only then)
+    # True: integrate this fault's response on every mode (a basis of its own), because
+    # its force has content near or above the linear kernel's modal cutoff, where a
+    # static residual is wrong (a bearing's varying-compliance line at 0.7 kHz, a crack
+    # on a shaft whose own bending modes are cut off).
+    all_modes: bool = False
 
 
 @dataclass(frozen=True)

@@ -140,7 +140,8 @@ class FaultIntegrator:
         r = self.rows
         lam, right, left, weight = b.lam, b.right, b.left, b.weight
         static = self._static_residual(lam, right, left, weight)
-        if self._residual_gain(static) > MAX_RESIDUAL_GAIN:
+        if (self._residual_gain(static) > MAX_RESIDUAL_GAIN
+                or any(f.all_modes for f in self.forces)):
             lam, vec = np.linalg.eig(ops.state_matrix(b.omega_lp, b.omega_hp))
             inv = np.linalg.inv(vec)
             tol = 1e-9 * np.abs(lam).max()
