@@ -129,3 +129,19 @@ def test_fe_model_refused_with_one_line():
     with pytest.raises(ConfigError, match=r"crack\.shaft = 'coupling'.*lumped") as err:
         Simulator(system, [], SimConfig(), faults=[check_spec(FaultSpec("crack", {}))])
     assert "\n" not in str(err.value)
+
+
+def test_with_the_rolling_bearing_too():
+    """Both laws at once, each at the healthy static deflection plus the common motion:
+    the run stays bounded and differs from either fault alone."""
+    system, unbalances = lumped()
+    w = (2 * np.pi * F_LP, 2 * np.pi * F_HP)
+    runs = {}
+    for name, specs in (("crack", [FaultSpec("crack", {})]),
+                        ("both", [FaultSpec("crack", {}), FaultSpec("intershaft_bearing", {})])):
+        sim = Simulator(system, unbalances, SimConfig(initial_speed=w),
+                        faults=[check_spec(s) for s in specs])
+        sim.set_setpoint(*w)
+        runs[name] = sim.run(4000).probes_um
+    assert np.all(np.isfinite(runs["both"]))
+    assert np.abs(runs["both"] - runs["crack"]).max() > 0.01 * np.abs(runs["crack"]).max()
