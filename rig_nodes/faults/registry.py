@@ -16,7 +16,8 @@ def register(kind: FaultKind) -> FaultKind:
 
 #: The kinds' modules, in the issue's order (`rig faults` lists them so); each registers
 #: itself on import. 13c: add yours here.
-KIND_MODULES = ("unbalance_change", "misalignment", "rub", "looseness")
+KIND_MODULES = ("unbalance_change", "misalignment", "rub", "intershaft_bearing", "crack",
+                "looseness")
 
 
 def _load() -> None:
