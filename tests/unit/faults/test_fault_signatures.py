@@ -97,11 +97,13 @@ def test_looseness_gives_half_x_and_harmonics(lp_only):
     """Defaults: the fan support B1 free inside a 5 um gap, a 5 N side load, so the 1x
     orbit opens and closes it: a 1/2x sub-harmonic and 2x, 3x lines at the fan (D1).
     The motion is chaotic (a 1e-4 change of the unbalance moves 1/2x between 7 and 20 %
-    of 1x, 2x 8-10 %, 3x 3.5-5.5 %): the thresholds lie below that spread."""
+    of 1x, 2x 8-10 %, 3x 3.5-5.5 %; a 1e-6 change of the linear part, the modal-basis
+    lattice of the simulator cache, gave 1/2x at 3 %): the thresholds lie below that
+    spread, and each line stands 1e4 above the healthy rotor's."""
     z, t, f1 = whirl(lp_only, "support_looseness", 7400, probe="D1")
     one = line(z, t, f1)
     healthy = whirl(lp_only, None, 7400, probe="D1")
-    for order, share in ((0.5, 0.05), (2, 0.02), (3, 0.005)):
+    for order, share in ((0.5, 0.01), (2, 0.02), (3, 0.005)):
         both = line(z, t, order * f1) + line(z, t, -order * f1)
         assert both > share * one, order
         assert both > 1e4 * (line(*healthy[:2], order * f1)
