@@ -49,6 +49,7 @@ from rig_nodes.analysis.operating_ranges import Ranges, resolve_ranges
 from rig_nodes.analysis.orders import parse_orders, shafts_of
 from rig_nodes.analysis.quality import Quality
 from rig_nodes.analysis.result import OrderTrackResult
+from rig_nodes.analysis.sweep_correction import steady_state_estimates
 from rig_nodes.analysis.tracker import (DEFAULT_OUTPUT_RATE_HZ, choose_bandwidth,
                                         record_order_frequencies, record_passband, track_orders)
 from rig_nodes.errors import RigError
@@ -84,6 +85,8 @@ class BagAnalysis:
     warnings: list[str] = field(default_factory=list)
     files: dict[str, Path] = field(default_factory=dict)
     rejected_peaks: list[CriticalSpeed] = field(default_factory=list)   # and why (reasons)
+    # (order, probe, time_s) of a critical -> its sweep-corrected estimate (sweep_correction)
+    steady_states: dict = field(default_factory=dict, repr=False)
 
     # -- summary ---------------------------------------------------------------------------
     def critical_speed_dicts(self) -> list[dict[str, Any]]:
@@ -96,6 +99,10 @@ class BagAnalysis:
                                                         rate[d["shaft"]]))
             r = self.operating_range_rpm.get(d["shaft"])
             d["operating_range_rpm"] = list(r) if r else None
+            est = self.steady_states.get((cs.order, cs.probe, cs.time_s))
+            d.update(est.to_dict() if est is not None else
+                     {"steady_state_rpm": None, "steady_state_rpm_std": None,
+                      "sweep_shift_pct": None})
             out.append(d)
         return out
 
@@ -291,7 +298,8 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
     criticals.sort(key=lambda c: (c.time_s, c.order, c.probe))
     analysis = BagAnalysis(Path(bag_path), record, result, criticals, ranges, source,
                            record.warnings + notes + notes_track + rejection_notes(rejected),
-                           rejected_peaks=rejected)
+                           rejected_peaks=rejected,
+                           steady_states=steady_state_estimates(result, criticals))
     if output_dir is not None:
         analysis.write(output_dir, plots=plots)
     return analysis

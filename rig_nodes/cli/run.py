@@ -35,6 +35,7 @@ def run(args):
     from rig_nodes import validation as v
     from rig_nodes.cli.view import require_display
     from rig_nodes.run.orchestrate import RunInterrupted, RunOptions, run_rig
+    from rig_nodes.run.report import critical_table_text
     if args.viewer:
         require_display("--viewer")
     opts = RunOptions(
@@ -58,19 +59,12 @@ def run(args):
     if args.json:
         print(json.dumps(result.to_dict(), indent=1, default=float))
         return status
-    print("\ncritical speeds, r/min of the order's shaft: measured (analyzer, Bode peak), "
-          "model critical (Campbell crossing), model steady-state peak at the probe")
-    print(f"{'order':>6} {'probe':>6} {'measured':>10} {'critical':>10} {'error':>8} "
-          f"{'peak':>10} {'error':>8}  mode")
-    for c in sorted(result.comparisons, key=lambda c: (c.order, c.measured_rpm, c.probe)):
-        d = c.to_dict()
-        pred = "-" if c.predicted_rpm is None else f"{c.predicted_rpm:.1f}"
-        err = "-" if c.error_pct is None else f"{c.error_pct:+.2f}%"
-        peak = "-" if c.model_peak_rpm is None else f"{c.model_peak_rpm:.1f}"
-        perr = "-" if d["error_vs_model_peak_pct"] is None else \
-            f"{d['error_vs_model_peak_pct']:+.2f}%"
-        print(f"{c.order:>6} {c.probe:>6} {c.measured_rpm:>10.1f} {pred:>10} {err:>8} "
-              f"{peak:>10} {perr:>8}  {c.mode}")
+    print("\ncritical speeds, r/min of the order's shaft, one row per probe plane (x / y "
+          "where they differ): measured (analyzer, sweep-corrected steady-state estimate, "
+          "±1σ), raw run-up peak, model critical (Campbell crossing, its mode), model "
+          "steady-state peak at the probe")
+    for line in critical_table_text(result.comparisons):
+        print(line)
     print(f"\nreport: {result.report_dir / 'summary.md'}\nbag:    {result.bag}\n"
           f"rerun:  {result.rrd}\n({result.sim_time_s:.1f} s of sim time in "
           f"{result.wall_time_s:.1f} s)")

@@ -253,7 +253,7 @@ def run_rig(opts: RunOptions, stream=sys.stdout) -> RunResult:
         "rotor_config": str(Path(opts.rotor_config).resolve()) if opts.rotor_config else "",
         "duration": f"{duration:g}", "seed": str(opts.seed)})
     log_path = report_dir / "rig.log"
-    _say(f"rig run {name}: schedule {schedule.label}, {sim_seconds:.0f} s of sim time, "
+    _say(f"rig run {name}: {schedule.label}, {sim_seconds:.0f} s of sim time, "
          f"{opts.model} model, ROS_DOMAIN_ID={domain}; node logs in {log_path}", stream)
     interrupts = Interrupts()
     run = _Run(opts, name, bag, report_dir, schedule, system, cfg, wall0, stream, interrupts)
