@@ -74,8 +74,9 @@ class ModalResult:
     modes: list[Mode]
 
     def to_dict(self) -> dict:
-        return {"model": self.system.name, "lp_rpm": self.omega_lp / RAD_S_PER_RPM,
-                "hp_rpm": self.omega_hp / RAD_S_PER_RPM,
+        # r/min -> rad/s -> r/min leaves 3000.0000000000005: a speed is good to 1e-6 r/min
+        return {"model": self.system.name, "lp_rpm": round(self.omega_lp / RAD_S_PER_RPM, 6),
+                "hp_rpm": round(self.omega_hp / RAD_S_PER_RPM, 6),
                 "modes": [m.to_dict() for m in self.modes]}
 
     def table(self) -> str:

@@ -22,8 +22,16 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from rig_nodes.analysis import find_critical_speeds, track_orders
-from rig_nodes.analysis.sweep_correction import steady_state_estimates, steady_state_peak
-from rig_nodes.model import RAD_S_PER_RPM, default_unbalances, load_rotor_config, unbalance_response
+from rig_nodes.analysis.sweep_correction import (
+    steady_state_estimates,
+    steady_state_peak,
+)
+from rig_nodes.model import (
+    RAD_S_PER_RPM,
+    default_unbalances,
+    load_rotor_config,
+    unbalance_response,
+)
 from rig_nodes.model.registry import build_model
 from rig_nodes.run.report import steady_state_peaks
 from rig_nodes.sim import SimConfig, Simulator
@@ -105,7 +113,7 @@ def run_up(model: str, rate_rpm_s: float):
     ss = unbalance_response(system, unb, [w0], ratio=RATIO)
     sim.set_state(np.real(ss.dof["1xLP"][0] + ss.dof["1xHP"][0]),
                   np.real(1j * w0 * ss.dof["1xLP"][0] + 1j * RATIO * w0 * ss.dof["1xHP"][0]))
-    n = int(round((HI_RPM - LO_RPM) / rate_rpm_s * FS_HZ))
+    n = round((HI_RPM - LO_RPM) / rate_rpm_s * FS_HZ)
     lp = LO_RPM + rate_rpm_s * np.arange(n) / FS_HZ
     block = sim.run(n, np.column_stack([lp, RATIO * lp]) * RAD_S_PER_RPM)
     result = track_orders(block.probes_um, {"lp": block.shaft[:, 0], "hp": block.shaft[:, 2]},
