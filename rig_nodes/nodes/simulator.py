@@ -139,10 +139,12 @@ class SimulatorNode(Node):
         self._diag_wall = self.wall_start
         self._diag_sim = self.sim.time
         self.rtf = 0.0
-        source = f"schedule {self.schedule.label!r}" if self.schedule else \
+        # label: "schedule 'runup'" / "inline schedule" (rig info reads this line back)
+        source = self.schedule.label if self.schedule else \
             f"{self.resolve_topic_name('speed_setpoint')}"
         self.get_logger().info(
-            f"ready: {p['model']} model, {self.cfg.sample_rate_hz:g} Hz, blocks of "
+            f"ready: {p['model']} model, rotor config {rotor_cfg.source}, "
+            f"{self.cfg.sample_rate_hz:g} Hz, blocks of "
             f"{self.cfg.block_size}, {'real time x%g' % p['realtime_rate'] if p['realtime'] else 'batch (as fast as subscribers take)'}, "
             f"speeds from {source}")
 
