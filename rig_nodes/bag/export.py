@@ -13,7 +13,8 @@ the column names):
 
 Formats: ``csv`` and ``parquet`` write one file per topic into the output folder
 (``probes.csv``, ``order_tracks.parquet`` ...); ``hdf5`` writes one file with a
-group per topic and a dataset per column (h5py; strings as UTF-8).  Other
+group per topic and a dataset per column (h5py; strings as UTF-8; the
+group's ``columns`` attribute gives the column order).  Other
 topics are not tables of numbers and are left out (``--topics`` names the ones
 wanted; a topic the bag does not have, or that is not exportable, is refused).
 """
@@ -144,6 +145,7 @@ def _write_hdf5(path: Path, tables) -> Path:
             for topic, cols in tables.items():
                 g = f.create_group(table_name(topic))
                 g.attrs["topic"] = topic
+                g.attrs["columns"] = list(cols)      # HDF5 lists members by name, not order
                 for name, values in cols.items():
                     if values.dtype == object:
                         g.create_dataset(name, data=values.astype(str).astype(object),

@@ -21,12 +21,14 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from rig_nodes.bag.rig_info import rig_info
-    from rig_nodes.cli.bag import _fail, _refusals
+    from rig_nodes.cli.bag import _refusals
     try:
         info = rig_info(args.bag)
     except _refusals() as exc:
-        code = _fail("info", exc)
-        return code
+        text = str(exc) if not isinstance(exc, OSError) else \
+            f"{exc.filename or 'bag'}: {exc.strerror or exc}"
+        print(f"rig info: error: {text}", file=sys.stderr)
+        return 2
     if args.json:
         json.dump(info.to_dict(), sys.stdout, indent=1)
         sys.stdout.write("\n")
