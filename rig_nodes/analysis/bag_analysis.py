@@ -156,7 +156,7 @@ class BagAnalysis:
     def table(self) -> str:
         """Critical speeds as a text table (what `rig analyze` prints)."""
         u = self.result.unit
-        head = (f"{'order':6} {'probe':6} {'r/min':>8} {'AF':>6} {f'{u} 0-pk':>9} "
+        head = (f"{'order':6} {'probe':6} {'r/min':>8} {'steady':>8} {'AF':>6} {f'{u} 0-pk':>9} "
                 f"{f'{u} pk-pk':>9} {'dphase':>7} {'margin %':>9} {'req %':>6} {'margin':6} "
                 "flags")
         lines = [f"bag {self.bag}: {self.record.duration_s:.1f} s at "
@@ -167,7 +167,10 @@ class BagAnalysis:
             margin = "-" if cs.separation_margin_pct is None else f"{cs.separation_margin_pct:.1f}"
             req = "-" if cs.required_margin_pct is None else f"{cs.required_margin_pct:.1f}"
             ok = {None: "-", True: "ok", False: "FAIL"}[cs.margin_ok]
-            lines.append(f"{cs.order:6} {cs.probe:6} {cs.rpm:8.1f} {cs.amplification_factor:6.2f} "
+            est = self.steady_states.get((cs.order, cs.probe, cs.time_s))
+            steady = "-" if est is None else f"{est.rpm:.1f}"
+            lines.append(f"{cs.order:6} {cs.probe:6} {cs.rpm:8.1f} {steady:>8} "
+                         f"{cs.amplification_factor:6.2f} "
                          f"{cs.peak_amplitude_0pk:9.3f} {cs.peak_amplitude_pkpk:9.3f} "
                          f"{cs.phase_change_deg:7.1f} {margin:>9} {req:>6} {ok:6} "
                          f"{','.join(cs.flag_names) or 'ok'}")
@@ -176,7 +179,8 @@ class BagAnalysis:
         lines.append(f"operating range: {self.operating_range_source}"
                      + "".join(f"; {k.upper()} {lo:g}-{hi:g} r/min"
                                for k, (lo, hi) in self.operating_range_rpm.items()))
-        lines.append("r/min of the order's shaft; amplitudes 0-pk and pk-pk; AF = API 684 "
+        lines.append("r/min of the order's shaft: the run-up peak and its steady-state estimate "
+                     "(the sweep taken out, docs/analysis.md); amplitudes 0-pk and pk-pk; AF = API 684 "
                      "amplification factor; dphase = change of the Bently phase lag between "
                      "the half-power points, deg; margin = API 684 separation margin")
         lines += [f"warning: {w}" for w in self.warnings]
