@@ -45,6 +45,7 @@ from rig_nodes.analysis.bag_record import (KEYPHASOR_TOPIC, PROBES_TOPIC, SHAFT_
                                            BagRecord, read_bag_record)
 from rig_nodes.analysis.bode import (REJECTIONS, CriticalSpeed, bode_curves,
                                      find_critical_speeds)
+from rig_nodes.analysis.error_bound import bound_deg, reflag_close_orders
 from rig_nodes.analysis.operating_ranges import Ranges, resolve_ranges
 from rig_nodes.analysis.orders import parse_orders, shafts_of
 from rig_nodes.analysis.quality import Quality
@@ -87,6 +88,8 @@ class BagAnalysis:
     rejected_peaks: list[CriticalSpeed] = field(default_factory=list)   # and why (reasons)
     # (order, probe, time_s) of a critical -> its sweep-corrected estimate (sweep_correction)
     steady_states: dict = field(default_factory=dict, repr=False)
+    # (n, K, C) close-order error bound of each estimate, percent (error_bound.py)
+    error_bound_pct: np.ndarray | None = field(default=None, repr=False)
 
     # -- summary ---------------------------------------------------------------------------
     def critical_speed_dicts(self) -> list[dict[str, Any]]:
@@ -99,12 +102,24 @@ class BagAnalysis:
                                                         rate[d["shaft"]]))
             r = self.operating_range_rpm.get(d["shaft"])
             d["operating_range_rpm"] = list(r) if r else None
+            d.update(self._bound_at(cs))
             est = self.steady_states.get((cs.order, cs.probe, cs.time_s))
             d.update(est.to_dict() if est is not None else
                      {"steady_state_rpm": None, "steady_state_rpm_std": None,
                       "sweep_shift_pct": None})
             out.append(d)
         return out
+
+    def _bound_at(self, cs: CriticalSpeed) -> dict[str, Any]:
+        """The close-order error bound of the estimate at a critical speed's peak."""
+        if self.error_bound_pct is None:
+            return {}
+        res = self.result
+        i = int(np.argmin(np.abs(res.times - cs.time_s)))
+        pct = float(self.error_bound_pct[i, res.order_index(cs.order),
+                                         res.channel_index(cs.probe)])
+        return {"close_order_error_bound_pct": pct,
+                "close_order_error_bound_deg": float(bound_deg(pct))}
 
     def to_dict(self) -> dict[str, Any]:
         rec, res = self.record, self.result
@@ -137,6 +152,7 @@ class BagAnalysis:
                 "output_rate_hz": _output_rate(res), "estimates": len(res),
                 "quality_bits": {q.name: int(q.value) for q in Quality},
                 "flagged_estimates": res.flags_summary(),
+                "orders_too_close": res.meta.get("orders_too_close"),
             },
             "operating_range_rpm": {k: list(v) for k, v in self.operating_range_rpm.items()},
             "operating_range_source": self.operating_range_source,
@@ -235,15 +251,20 @@ class BagAnalysis:
         with open(path, "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["time_s", "order", "probe", "speed_rpm", f"amplitude_0pk_{u}",
-                        f"amplitude_pkpk_{u}", "phase_lag_deg", "math_phase_deg", "quality"])
+                        f"amplitude_pkpk_{u}", "phase_lag_deg", "math_phase_deg", "quality",
+                        "error_bound_pct"])
             for cv in bode_curves(res, orders=orders or None):
                 sel = slice(None, None, step)
                 amp, lag, phase = cv.amplitude_0pk[sel], cv.phase_lag_deg[sel], \
                     cv.math_phase_deg[sel]
-                for t, n, a, pl, ph, q in zip(cv.times[sel], cv.speed_rpm[sel], amp, lag, phase,
-                                              cv.quality[sel]):
+                bound = (np.full(len(cv.times), np.nan) if self.error_bound_pct is None else
+                         self.error_bound_pct[:, res.order_index(cv.order),
+                                              res.channel_index(cv.channel)])[sel]
+                for t, n, a, pl, ph, q, b in zip(cv.times[sel], cv.speed_rpm[sel], amp, lag,
+                                                 phase, cv.quality[sel], bound):
                     w.writerow([f"{t:.4f}", cv.order.name, cv.channel, f"{n:.2f}", f"{a:.6g}",
-                                f"{2 * a:.6g}", f"{pl:.3f}", f"{ph:.3f}", int(q)])
+                                f"{2 * a:.6g}", f"{pl:.3f}", f"{ph:.3f}", int(q),
+                                "" if not np.isfinite(b) else f"{b:.3g}"])
 
 
 def one_per_resonance(criticals: list[CriticalSpeed]) -> list[CriticalSpeed]:
@@ -294,6 +315,7 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
     if not ranges and operating_range_rpm is None and schedule is None:
         ranges, source, notes = resolve_ranges(recorded_schedule=record.schedule_name)
     result, notes_track = track_record(record, order_list, bandwidth_hz, output_rate_hz)
+    result, bound = reflag_close_orders(result)
     criticals, rejected = [], []
     for o in [o for o in result.orders if o.harmonic == 1]:
         for cs in find_critical_speeds(result, ranges.get(o.shaft), orders=[o],
@@ -303,7 +325,8 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
     analysis = BagAnalysis(Path(bag_path), record, result, criticals, ranges, source,
                            record.warnings + notes + notes_track + rejection_notes(rejected),
                            rejected_peaks=rejected,
-                           steady_states=steady_state_estimates(result, criticals))
+                           steady_states=steady_state_estimates(result, criticals),
+                           error_bound_pct=bound)
     if output_dir is not None:
         analysis.write(output_dir, plots=plots)
     return analysis

@@ -11,7 +11,9 @@ from enum import IntFlag
 
 class Quality(IntFlag):
     OK = 0
-    ORDERS_TOO_CLOSE = 1   # another order (or the order's own mirror) within c*B
+    ORDERS_TOO_CLOSE = 1   # streaming: another order (or the order's own mirror) within c*B;
+                           # offline (rig analyze): close-order error bound > 1 %
+                           # (error_bound.py)
     LOW_SNR = 2            # phase 1-sigma uncertainty above the threshold, order above
                            # the anti-alias passband, or below the minimum order frequency
                            # (standstill: no estimate, amplitude 0)
