@@ -338,6 +338,7 @@ def _unanalysed(run: _Run, why: str) -> RunResult:
 
 def _compare_and_write(run: _Run, analysis, children) -> RunResult:
     from rig_nodes.model.modal import modal_analysis
+    from rig_nodes.model.plotting import plot_critical_mode_shapes
     from rig_nodes.model.unbalance import default_unbalances
     schedule, system, report_dir = run.schedule, run.system, run.report_dir
     lp_max = max(schedule.setpoint_rpm(t)[0] for t in
@@ -348,7 +349,12 @@ def _compare_and_write(run: _Run, analysis, children) -> RunResult:
                                np.linspace(0.02, 1.1, 4000) * lp_max, **law)
     comparisons = compare(analysis.critical_speed_dicts(), predictions, peaks)
     files = {"campbell": predictions.plot(report_dir / "campbell.png"),
-             "modes": modal_analysis(system).plot(report_dir / "modes.png")}
+             "modes": modal_analysis(system).plot(report_dir / "modes.png"),
+             "modes_at_criticals": plot_critical_mode_shapes(
+                 system, sorted(predictions.critical("LP", "forward")
+                                + predictions.critical("HP", "forward"),
+                                key=lambda c: c.lp_rpm),
+                 report_dir / "modes_at_criticals.png")}
     for child, what in children:
         child.join()
         if child.exitcode != 0:
@@ -358,7 +364,8 @@ def _compare_and_write(run: _Run, analysis, children) -> RunResult:
     wall = time.monotonic() - run.wall0
     result = RunResult(run.name, report_dir, run.bag, run.rrd, comparisons, run.sim_time,
                        wall, files, list(analysis.warnings), run.partial)
-    images = {"Campbell diagram (model)": "campbell.png", "Mode shapes (model)": "modes.png"}
+    images = {"Campbell diagram (model)": "campbell.png", "Mode shapes (model)": "modes.png",
+              "Mode shapes at the critical speeds (model)": "modes_at_criticals.png"}
     images.update({f"Analyzer: {p.stem}": f"analysis/{p.name}" for p in analysis_files
                    if p.suffix == ".png"})
     run_info = {"name": run.name, "schedule": schedule.label, "model": run.opts.model,
