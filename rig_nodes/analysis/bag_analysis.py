@@ -90,6 +90,7 @@ class BagAnalysis:
     steady_states: dict = field(default_factory=dict, repr=False)
     # (n, K, C) close-order error bound of each estimate, percent (error_bound.py)
     error_bound_pct: np.ndarray | None = field(default=None, repr=False)
+    slow_roll_vectors: np.ndarray | None = field(default=None, repr=False)   # (K, C) 0-pk
 
     # -- summary ---------------------------------------------------------------------------
     def critical_speed_dicts(self) -> list[dict[str, Any]]:
@@ -109,6 +110,18 @@ class BagAnalysis:
                       "sweep_shift_pct": None})
             out.append(d)
         return out
+
+    def _slow_roll_dict(self) -> dict[str, Any] | None:
+        if self.slow_roll_vectors is None:
+            return None
+        res, u = self.result, self.result.unit
+        return {"speed_range_rpm": res.meta.get("slow_roll_rpm"),
+                "subtracted": {f"{o.name} {ch}": {
+                    f"amplitude_pkpk_{u}": float(2 * abs(self.slow_roll_vectors[k, c])),
+                    "phase_lag_deg": float(np.mod(-np.degrees(np.angle(
+                        self.slow_roll_vectors[k, c])), 360.0))}
+                    for k, o in enumerate(res.orders)
+                    for c, ch in enumerate(res.channel_names)}}
 
     def _bound_at(self, cs: CriticalSpeed) -> dict[str, Any]:
         """The close-order error bound of the estimate at a critical speed's peak."""
@@ -154,6 +167,7 @@ class BagAnalysis:
                 "flagged_estimates": res.flags_summary(),
                 "orders_too_close": res.meta.get("orders_too_close"),
             },
+            "slow_roll": self._slow_roll_dict(),
             "operating_range_rpm": {k: list(v) for k, v in self.operating_range_rpm.items()},
             "operating_range_source": self.operating_range_source,
             "critical_speeds": self.critical_speed_dicts(),
@@ -215,14 +229,8 @@ class BagAnalysis:
         res = self.result
         ones = [o for o in res.orders if o.harmonic == 1]
         if plots:
-            for o in ones:
-                crit = one_per_resonance([c for c in self.critical_speeds if c.order == o.name])
-                rng = self.operating_range_rpm.get(o.shaft)
-                files[f"bode_{o.name}"] = out / f"bode_{o.name}.png"
-                res.plot_bode(files[f"bode_{o.name}"], orders=[o], criticals=crit,
-                              operating_range_rpm=rng)
-                files[f"polar_{o.name}"] = out / f"polar_{o.name}.png"
-                res.plot_polar(files[f"polar_{o.name}"], orders=[o])
+            from rig_nodes.analysis.engineer_plots import write_engineer_plots
+            files.update(write_engineer_plots(self, out))    # Bode, polar, orbits
             ch = self.strongest_channel()
             files["order_map"] = out / f"order_map_{ch}.png"
             res.plot_order_map(files["order_map"], channel=ch)
@@ -299,13 +307,15 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
                 operating_range_rpm: Any = None, schedule: Any = None, plots: bool = True,
                 probes_topic: str = PROBES_TOPIC, shaft_topic: str = SHAFT_TOPIC,
                 keyphasor_topic: str = KEYPHASOR_TOPIC,
-                output_rate_hz: float = DEFAULT_OUTPUT_RATE_HZ) -> BagAnalysis:
+                output_rate_hz: float = DEFAULT_OUTPUT_RATE_HZ,
+                slow_roll_rpm: Any = None) -> BagAnalysis:
     """Analyse one recorded run (see the module doc); with `output_dir`, write the report.
 
     orders: tracked orders (default 1xLP, 1xHP, 2xLP, 2xHP; critical speeds come from
     the 1x ones).  bandwidth_hz: None = automatic (sqrt of the fastest sweep rate).
     operating_range_rpm / schedule: see operating_ranges.py (default: the schedule the
-    bag recorded on /rig/schedule_state, if any).  Problems with the data (damage,
+    bag recorded on /rig/schedule_state, if any).  slow_roll_rpm: (low, high) r/min of
+    the order's shaft: subtract the mean vector there (slow_roll.py).  Problems (damage,
     dropped blocks) are warnings (`BagAnalysis.warnings`), bad arguments RigError.
     """
     order_list = parse_orders(orders)
@@ -315,6 +325,10 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
     if not ranges and operating_range_rpm is None and schedule is None:
         ranges, source, notes = resolve_ranges(recorded_schedule=record.schedule_name)
     result, notes_track = track_record(record, order_list, bandwidth_hz, output_rate_hz)
+    slow_roll = None
+    if slow_roll_rpm is not None:
+        from rig_nodes.analysis.slow_roll import compensate
+        result, slow_roll = compensate(result, slow_roll_rpm)
     result, bound = reflag_close_orders(result)
     criticals, rejected = [], []
     for o in [o for o in result.orders if o.harmonic == 1]:
@@ -326,7 +340,7 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
                            record.warnings + notes + notes_track + rejection_notes(rejected),
                            rejected_peaks=rejected,
                            steady_states=steady_state_estimates(result, criticals),
-                           error_bound_pct=bound)
+                           error_bound_pct=bound, slow_roll_vectors=slow_roll)
     if output_dir is not None:
         analysis.write(output_dir, plots=plots)
     return analysis

@@ -32,6 +32,9 @@ def register(subparsers) -> None:
     p.add_argument("--schedule", metavar="NAME",
                    help="take the operating ranges from this schedule's dwell speeds (default: "
                         "the schedule recorded on /rig/schedule_state, if any)")
+    p.add_argument("--slow-roll", type=float, nargs=2, metavar=("LOW", "HIGH"),
+                   help="slow-roll compensation: subtract each order's mean vector at this "
+                        "speed range (r/min of the order's shaft) from every estimate")
     p.add_argument("--no-plots", action="store_true", help="skip the PNGs (faster)")
     p.set_defaults(func=run)
 
@@ -59,7 +62,9 @@ def run(args) -> int:
         warnings.simplefilter("ignore")
         analysis = analyze_bag(args.bag, output, orders=args.orders, bandwidth_hz=bandwidth,
                                operating_range_rpm=ranges or None, schedule=args.schedule,
-                               plots=not args.no_plots)
+                               plots=not args.no_plots,
+                               slow_roll_rpm=None if args.slow_roll is None
+                               else tuple(args.slow_roll))
     if args.json:
         json.dump(analysis.to_dict(), sys.stdout, indent=1)
         sys.stdout.write("\n")

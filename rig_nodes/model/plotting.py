@@ -190,19 +190,40 @@ def plot_critical_mode_shapes(system, crossings, path) -> Path:
 
 
 def plot_bode(response, path, channels=None) -> Path:
+    """Steady-state unbalance response as the measured Bode of `rig analyze` draws it:
+    each order against its own shaft's speed (1xLP: LP, 1xHP: HP; the other shaft on the
+    top axis), amplitude pk-pk over the Bently phase lag, unwrapped."""
     names = response.probe_names()
     channels = channels or [n for n in names if n.endswith("_x")]
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
-    for order, ls in (("1xLP", "-"), ("1xHP", "--")):
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex="col", layout="constrained")
+    lp, hp = np.asarray(response.lp_rpm, float), np.asarray(response.hp_rpm, float)
+    for col, (order, speed, other, other_name) in enumerate(
+            (("1xLP", lp, hp, "HP"), ("1xHP", hp, lp, "LP"))):
+        a1, a2 = axes[0, col], axes[1, col]
+        drawn = False
         for ch in channels:
             b = response.bode(ch, order)
             if not np.any(b["amplitude_0pk"]):
                 continue
-            line, = a1.plot(response.lp_rpm, b["amplitude_pkpk"], ls=ls, label=f"{ch} {order}")
-            a2.plot(response.lp_rpm, b["phase_lag_deg"], ls=ls, color=line.get_color())
-    a1.set(ylabel="amplitude [µm pk-pk]", title="Unbalance response (steady state)")
-    a2.set(ylabel="phase lag [deg, Bently]", xlabel="LP speed [r/min]", ylim=(0, 360))
-    for a in (a1, a2):
-        a.grid(alpha=0.3)
-    a1.legend(fontsize=7, ncol=2)
+            drawn = True
+            line, = a1.plot(speed, b["amplitude_pkpk"], label=ch)
+            lag = np.degrees(np.unwrap(np.radians(b["phase_lag_deg"])))
+            lag -= 360.0 * np.floor(lag[0] / 360.0)
+            a2.plot(speed, lag, color=line.get_color())
+        shaft = order[2:]
+        a1.set(ylabel="amplitude [µm pk-pk]", title=f"{order}: response to the {shaft} unbalance")
+        a2.set(ylabel="phase lag [deg, Bently, unwrapped]",
+               xlabel=f"{shaft} speed [r/min] (the order's shaft)")
+        moving = speed > 0
+        if moving.sum() > 1:
+            ratio = np.median(other[moving] / speed[moving])
+            if np.ptp(other[moving] / speed[moving]) < 1e-6 * ratio:
+                top = a1.secondary_xaxis("top", functions=(lambda x, r=ratio: x * r,
+                                                           lambda x, r=ratio: x / r))
+                top.set_xlabel(f"{other_name} speed [r/min]", fontsize=8)
+        for a in (a1, a2):
+            a.grid(alpha=0.3)
+        if drawn:
+            a1.legend(fontsize=7)
+    fig.suptitle("Unbalance response (steady state, model)", fontsize=10)
     return _save(fig, path)

@@ -217,8 +217,8 @@ def test_summary_json_contract(full):
     for key, name in data["files"].items():
         path = out / name
         assert path.stat().st_size > 1000, key
-    assert {"bode_1xLP", "bode_1xHP", "polar_1xLP", "polar_1xHP", "order_map", "bode_table",
-            "summary"} == set(data["files"])
+    assert {"bode_1xLP", "bode_1xHP", "polar_1xLP", "polar_1xHP", "orbits", "order_map",
+            "bode_table", "summary"} == set(data["files"])
     rows = (out / "bode.csv").read_text().splitlines()
     assert rows[0].startswith("time_s,order,probe,speed_rpm,amplitude_0pk_um,amplitude_pkpk_um")
     assert len(rows) - 1 == pytest.approx(2 * 8 * 20 * 32, rel=0.02)   # 20 Hz, 2 orders, 8 probes
