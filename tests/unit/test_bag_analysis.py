@@ -116,10 +116,13 @@ def write_run_bag(path: Path, run, *, shaft=True, keyphasor=False, schedule="run
 
 
 def direct_analysis(run, n=None):
-    """What the bag analysis must reproduce: the tracker on the in-memory samples."""
+    """What the bag analysis must reproduce: the tracker on the in-memory samples, its
+    ORDERS_TOO_CLOSE from the close-order error bound (error_bound.py)."""
+    from rig_nodes.analysis.error_bound import reflag_close_orders
     n = n or len(run.times)
     res = track_orders(run.probes_um[:n], {k: v[:n] for k, v in run.angles.items()},
                        run.fs_hz, ORDERS, channel_names=run.probe_names)
+    res = reflag_close_orders(res)[0]
     return res, find_critical_speeds(res)
 
 
