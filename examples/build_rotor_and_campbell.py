@@ -12,7 +12,7 @@ from rig_nodes.model import RAD_S_PER_RPM, build_lumped, campbell, load_rotor_co
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
 cfg = load_rotor_config()                       # config/rotor.yaml, SI inside
-system = build_lumped(cfg)                      # the paper's 16-DOF model (or build_model("fe", cfg))
+system = build_lumped(cfg)                      # the paper's 16 DOF (FE: registry.build_model)
 print(modal_analysis(system, 3000 * RAD_S_PER_RPM, 4500 * RAD_S_PER_RPM, n_modes=4).table())
 lp = np.linspace(0.0, 6600.0, 200) * RAD_S_PER_RPM          # LP speeds, rad/s
 diagram = campbell(system, lp, ratio=1.5)                    # HP = 1.5 x LP

@@ -210,7 +210,8 @@ class BagAnalysis:
                      + "".join(f"; {k.upper()} {lo:g}-{hi:g} r/min"
                                for k, (lo, hi) in self.operating_range_rpm.items()))
         lines.append("r/min of the order's shaft: the run-up peak and its steady-state estimate "
-                     "(the sweep taken out, docs/analysis.md); amplitudes 0-pk and pk-pk; AF = API 684 "
+                     "(the sweep taken out, docs/analysis.md); amplitudes 0-pk and pk-pk; "
+                     "AF = API 684 "
                      "amplification factor; dphase = change of the Bently phase lag between "
                      "the half-power points, deg; margin = API 684 separation margin")
         lines += [f"warning: {w}" for w in self.warnings]

@@ -90,7 +90,8 @@ def plot_bode_planes(result: OrderTrackResult, path, order, *, criticals=(),
                 ax.axvline(cs.rpm, color="tab:red", ls="--", lw=0.7)
         from rig_nodes.model.plotting import place_labels
         place_labels(fig, ax_a, [(cs.rpm, 2.0 * cs.peak_amplitude_0pk,
-                                  f"{cs.probe} {cs.rpm:.0f} r/min\nAF {cs.amplification_factor:.1f}",
+                                  f"{cs.probe} {cs.rpm:.0f} r/min\n"
+                                  f"AF {cs.amplification_factor:.1f}",
                                   dict(fontsize=7, color="tab:red")) for cs in mine])
         ax_a.set_title(f"{o.name}, {title}", fontsize=9)
         ax_a.set_ylabel(f"amplitude [{result.unit} pk-pk]")

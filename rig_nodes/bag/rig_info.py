@@ -57,7 +57,8 @@ class RigInfo:
         lines[at:at + 1] = [(f"duration:   {self.bag.duration_ns / 1e9:.3f} s ({kind} time), "
                              f"{wall} wall time")]
         run = [f"{k.replace('_', ' ')} {v}" for k, v in self.run.items() if v]
-        extra = [f"run:        {', '.join(run) if run else 'not recorded (no simulator ready line)'}"]
+        said = ", ".join(run) if run else "not recorded (no simulator ready line)"
+        extra = [f"run:        {said}"]
         if self.faults is None:
             extra.append(f"faults:     none ({FAULTS_TOPIC} not recorded)")
         else:

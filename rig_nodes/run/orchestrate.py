@@ -368,7 +368,7 @@ def _compare_and_write(run: _Run, analysis, children) -> RunResult:
               "Mode shapes at the critical speeds (model)": "modes_at_criticals.png"}
     images.update({f"Analyzer: {p.stem}": f"analysis/{p.name}" for p in analysis_files
                    if p.suffix == ".png"})
-    run_info = {"name": run.name, "schedule": schedule.label, "model": run.opts.model,
+    run_info = {"name": run.name, "schedule": schedule.name or "inline", "model": run.opts.model,
                 "rotor_config": run.opts.rotor_config or str(CONFIG_DIR / "rotor.yaml"),
                 "sim_time_s": run.sim_time, "wall_time_s": wall, "bag": str(run.bag),
                 "rrd": str(run.rrd), "sim_wall_s": run.sim_wall, "partial": run.partial}

@@ -36,7 +36,8 @@ def test_compensated_estimates_are_the_response_without_runout(tracked):
     # at slow roll the response itself is r^2 / (1 - r^2) x 5 um: 0.05-0.2 um, so the
     # vector is the runout plus that small part (its mean over the range)
     w = res.speed_rad_s[:, 0]
-    inside = (res.speed_rpm[:, 0] >= 300) & (res.speed_rpm[:, 0] <= 600) & (res.quality[:, 0, 0] == 0)
+    rpm = res.speed_rpm[:, 0]
+    inside = (rpm >= 300) & (rpm <= 600) & (res.quality[:, 0, 0] == 0)
     expected = RUNOUT + sy.sdof_unbalance_response(w[inside], 2 * math.pi * 50.0, 0.05, 5.0,
                                                    0.3).mean()
     assert vectors[0, 0] == pytest.approx(expected, abs=1e-3)
