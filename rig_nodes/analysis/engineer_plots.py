@@ -76,9 +76,10 @@ def plot_bode_planes(result: OrderTrackResult, path, order, *, criticals=(),
             line, = ax_a.plot(cv.speed_rpm[k], np.where(good, amp, np.nan), label=ch)
             ax_a.plot(cv.speed_rpm[k], np.where(good, np.nan, amp), color="0.75", lw=1.0)
             lag = cv.phase_lag_unwrapped_deg[k]
-            first = np.nonzero(good)[0]
-            if len(first):           # the first unflagged lag in [0, 360): noise before it
-                lag = lag - 360.0 * math.floor(lag[first[0]] / 360.0)
+            first = np.nonzero(good)[0][:20]
+            if len(first):           # the first unflagged lags in [-45, 315): a lag near 0
+                ref = float(np.median(lag[first]))          # starts at 0, not at 360
+                lag = lag - 360.0 * math.floor((ref + 45.0) / 360.0)
             ax_p.plot(cv.speed_rpm[k], np.where(good, lag, np.nan), color=line.get_color())
         if operating_range_rpm is not None:
             lo, hi = operating_range_rpm
