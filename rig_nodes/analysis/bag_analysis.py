@@ -324,7 +324,12 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
     record = read_bag_record(bag_path, probes_topic=probes_topic, shaft_topic=shaft_topic,
                              keyphasor_topic=keyphasor_topic, shafts=shafts_of(order_list))
     if not ranges and operating_range_rpm is None and schedule is None:
-        ranges, source, notes = resolve_ranges(recorded_schedule=record.schedule_name)
+        recorded = record.schedule_name
+        if not recorded:            # a batch run: the simulator's ready line names it
+            from rig_nodes.bag.rig_info import logged_run
+            recorded = logged_run(bag_path).get("schedule")
+            recorded = None if recorded == "inline" else recorded
+        ranges, source, notes = resolve_ranges(recorded_schedule=recorded)
     result, notes_track = track_record(record, order_list, bandwidth_hz, output_rate_hz)
     slow_roll = None
     if slow_roll_rpm is not None:

@@ -108,6 +108,19 @@ def rig_info(path: str | Path) -> RigInfo:
     return RigInfo(info, wall, run, faults, gaps)
 
 
+def logged_run(path) -> dict:
+    """model / rotor_config / schedule from the simulator's ready line in /rosout ({} if the
+    bag has none): the schedule of a batch run, which publishes no /rig/schedule_state."""
+    with BagReader(path, on_damage=lambda d: None) as reader:
+        if ROSOUT_TOPIC not in reader.topics:
+            return {}
+        for m in reader.messages(topics=[ROSOUT_TOPIC]):
+            run = _run_from_log(m.data)
+            if run:
+                return run
+    return {}
+
+
 def _run_from_log(data: bytes) -> dict:
     from rcl_interfaces.msg import Log
     from rclpy.serialization import deserialize_message

@@ -146,3 +146,15 @@ def test_export_refuses_a_topic_it_cannot_tabulate(bag, tmp_path, capsys):
     assert "--topics: '/rosout'" in err and "not a table" in err
     assert main(["export", str(bag), "--format", "csv", "--topics", "/nope"]) == 2
     assert "'/nope' is not in bag" in capsys.readouterr().err
+
+
+def test_the_logged_run_names_the_schedule_for_rig_analyze(bag, tmp_path):
+    """A batch run publishes no /rig/schedule_state: rig analyze takes the operating range
+    from the schedule the simulator's ready line names."""
+    from rig_nodes.bag.rig_info import logged_run
+    assert logged_run(bag) == {"model": "fe", "rotor_config": "/x/rotor.yaml",
+                               "schedule": "runup", "speed_source": None}
+    lone = tmp_path / "none"
+    with BagWriter(lone) as w:
+        w.add_topic("/rig/probes", "rig_interfaces/msg/SampleBlock", (RELIABLE,))
+    assert logged_run(lone) == {}
