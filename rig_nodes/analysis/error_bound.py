@@ -32,7 +32,8 @@ where it exceeds `AMPLITUDE_BOUND_PCT` (1 %); the phase criterion (1 deg) is
 then implied (1 deg needs 1.75 %).  Pairs whose lines stay more than
 `FAR_BANDWIDTHS` x B apart contribute nothing (< 1e-4 of the curvature, and the
 output grid could alias their phase); the mirror lines (f_i + f_j, standstill)
-stay with the LOW_SNR / SETTLING rules.
+stay with the LOW_SNR / SETTLING rules, and a copy of a coinciding order (coincidence.py)
+keeps its flag.
 
 Checked on noise-free signals (tests/unit/analysis/test_close_order_bound.py),
 time flagged vs time the true error exceeds 1 % / 1 deg:
@@ -71,7 +72,8 @@ def close_order_bound(result: OrderTrackResult) -> np.ndarray:
     n, k_orders, n_ch = result.amplitude.shape
     bound = np.zeros((n, k_orders, n_ch))
     far = FAR_BANDWIDTHS * result.bandwidth_hz
-    freq = result.order_frequency_hz
+    freq = result.signed_frequency_hz          # the carriers' phases turn with the sign
+    taken = result.coincident_with              # (n, K): the order an estimate is a copy of
     for lo, hi in _runs(result.times):
         m = hi - lo
         if m < 8:
@@ -87,11 +89,16 @@ def close_order_bound(result: OrderTrackResult) -> np.ndarray:
         amp = result.amplitude[lo:hi]
         for i in range(k_orders):
             for j in range(k_orders):
-                sep = np.abs(f[:, i] - f[:, j])
+                sep = np.abs(np.abs(f[:, i]) - np.abs(f[:, j]))
                 if j == i or not (sep < far).any():
                     continue
+                if taken is not None and ((taken[lo:hi, i] == j) | (taken[lo:hi, j] == i)).any():
+                    continue        # one line tracked once (coincidence.py), flagged there
                 p = np.exp(1j * (theta[:, i] - theta[:, j]))
-                lu = splu((dtd + diags(p.conj()) @ dtd @ diags(p)).tocsc().astype(complex))
+                op = dtd + diags(p.conj()) @ dtd @ diags(p)
+                # a tiny ridge keeps the operator regular where the lines run together
+                op = op + diags(np.full(m, 1e-12 * float(np.abs(op.diagonal()).max())))
+                lu = splu(op.tocsc().astype(complex))
                 own = lu.solve(np.asarray(dtd @ amp[:, i, :], dtype=complex))
                 other = lu.solve(np.asarray(p.conj()[:, None] * (dtd @ amp[:, j, :]),
                                             dtype=complex))
@@ -109,6 +116,8 @@ def reflag_close_orders(result: OrderTrackResult) -> tuple[OrderTrackResult, np.
     separation rule) and the bound in percent, (n, K, C)."""
     pct = 100.0 * close_order_bound(result)
     over = np.nan_to_num(pct, nan=0.0) > AMPLITUDE_BOUND_PCT
+    if result.coincident_with is not None:          # a copy of a coinciding order stays
+        over |= (result.coincident_with >= 0)[:, :, None]     # flagged (coincidence.py)
     close = np.uint8(Quality.ORDERS_TOO_CLOSE)
     q = (result.quality & ~close) | np.where(over, close, np.uint8(0))
     meta = dict(result.meta)

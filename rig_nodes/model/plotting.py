@@ -70,7 +70,7 @@ def plot_campbell(result, path, max_frequency_hz=None) -> Path:
     fig, ax = plt.subplots(figsize=(9.5, 5.8))
     rpm = result.lp_rpm
     whirl = result.whirl()
-    lines_top = max(n * float(np.max((result.lp_speeds if s == "LP" else result.hp_speeds)))
+    lines_top = max(n * float(np.max(np.abs(result.lp_speeds if s == "LP" else result.hp_speeds)))
                     / (2 * np.pi) for s, n in result.excitations)
     top = max_frequency_hz or 1.1 * lines_top
     for j in range(result.frequencies_hz.shape[1]):
@@ -81,26 +81,31 @@ def plot_campbell(result, path, max_frequency_hz=None) -> Path:
             ax.plot(rpm, np.where(whirl[:, j] == kind, f, np.nan), lw=1.4, **style)
     for source, n in result.excitations:
         speed = result.lp_speeds if source == "LP" else result.hp_speeds
-        ax.plot(rpm, n * speed / (2 * np.pi), color="k" if source == "LP" else "tab:red",
-                lw=1, ls=":" if n > 1 else "-.", label=f"{n}×{source}")
+        sense = " (backward)" if np.any(speed < 0) else ""
+        ax.plot(rpm, n * np.abs(speed) / (2 * np.pi), color="k" if source == "LP" else "tab:red",
+                lw=1, ls=":" if n > 1 else "-.", label=f"{n}×{source}{sense}")
     ax.set(xlim=(rpm[0], rpm[-1]), ylim=(0, top))
     labels = []
-    # forward crossings first: they get the free places next to their markers
-    for c in sorted(result.critical_speeds, key=lambda c: (c.whirl != "forward", c.lp_rpm)):
+    # the crossings an unbalance drives first (bold): they get the free places next to
+    # their markers; the others (the whirl an unbalance does not drive) small
+    for c in sorted(result.critical_speeds,
+                    key=lambda c: (not c.unbalance_resonance, c.lp_rpm)):
         if c.frequency_hz > top:
             continue
-        fwd = c.whirl == "forward"
+        driven = c.unbalance_resonance
         ax.plot(c.lp_rpm, c.frequency_hz, "o", ms=6, mfc="none",
-                color="tab:blue" if fwd else "tab:orange")
+                color="tab:blue" if c.whirl == "forward" else "tab:orange")
         text = (f"{c.lp_rpm:.0f}" if c.excitation == "LP"
                 else f"HP {c.hp_rpm:.0f} (LP {c.lp_rpm:.0f})")
         labels.append((c.lp_rpm, c.frequency_hz, text,
-                       dict(fontsize=7.5 if fwd else 6.5, color="k" if fwd else "tab:orange",
-                            fontweight="bold" if fwd else "normal")))
+                       dict(fontsize=7.5 if driven else 6.5,
+                            color="k" if driven else "tab:orange",
+                            fontweight="bold" if driven else "normal")))
     place_labels(fig, ax, labels)
     ax.plot([], [], **WHIRL_STYLE["forward"], label="forward whirl")
     ax.plot([], [], **WHIRL_STYLE["backward"], label="backward whirl")
-    ax.plot([], [], "o", mfc="none", color="gray", label="crossing, r/min\n(bold: forward)")
+    ax.plot([], [], "o", mfc="none", color="gray",
+            label="crossing, r/min\n(bold: the whirl an\nunbalance drives)")
     law = speed_law_text(result.lp_speeds, result.hp_speeds)
     ax.set(xlim=(rpm[0], rpm[-1]), ylim=(0, top), xlabel="LP speed [r/min]",
            ylabel="natural frequency (damped) [Hz]",
