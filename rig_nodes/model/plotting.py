@@ -41,12 +41,15 @@ LABEL_OFFSETS = [(7, -13), (7, 5), (-7, 5), (-7, -13), (7, 18), (7, -26), (-7, 1
 def place_labels(fig, ax, labels) -> None:
     """Annotate each (x, y, text, style) at the first offset (points) where it overlaps no
     label placed before and stays inside the axes; a label away from its point gets a
-    leader line."""
+    leader line; a label with style ``optional=True`` is left out where no place is free
+    (its marker stays)."""
     renderer = fig.canvas.get_renderer()
     box = ax.get_window_extent(renderer)
     placed = []
     for x, y, text, style in labels:
-        ann = None
+        style = dict(style)
+        optional = style.pop("optional", False)    # dropped where there is no free place
+        ann, free = None, False
         for dx, dy in LABEL_OFFSETS:
             if ann is not None:
                 ann.remove()
@@ -59,7 +62,11 @@ def place_labels(fig, ax, labels) -> None:
             inside = (ext.x0 >= box.x0 and ext.x1 <= box.x1 and ext.y0 >= box.y0
                       and ext.y1 <= box.y1)
             if inside and not any(ext.overlaps(o) for o in placed):
+                free = True
                 break
+        if optional and not free:
+            ann.remove()
+            continue
         placed.append(ann.get_window_extent(renderer))
 
 
@@ -100,7 +107,8 @@ def plot_campbell(result, path, max_frequency_hz=None) -> Path:
         labels.append((c.lp_rpm, c.frequency_hz, text,
                        dict(fontsize=7.5 if driven else 6.5,
                             color="k" if driven else "tab:orange",
-                            fontweight="bold" if driven else "normal")))
+                            fontweight="bold" if driven else "normal",
+                            optional=not driven)))
     place_labels(fig, ax, labels)
     ax.plot([], [], **WHIRL_STYLE["forward"], label="forward whirl")
     ax.plot([], [], **WHIRL_STYLE["backward"], label="backward whirl")
