@@ -48,7 +48,7 @@ edge of the window) gives None and the raw peak stands.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -265,6 +265,14 @@ def steady_state_estimates(result, criticals) -> dict:
     for cs in criticals:
         curve = bode_curve(result, cs.order, cs.probe)
         usable = (curve.quality & (Quality.SETTLING | Quality.DROPPED_INPUT)) == 0
-        out[(cs.order, cs.probe, cs.time_s)] = steady_state_peak(
-            curve.times, curve.speed_rpm, curve.amplitude, cs.rpm, cs.half_power_rpm, usable)
+        # a backward-turning shaft (counter-rotating HP) has signed speeds: fit on |speed|,
+        # report signed as the critical speed is
+        sign = -1.0 if cs.rpm < 0 else 1.0
+        est = steady_state_peak(curve.times, sign * curve.speed_rpm, curve.amplitude,
+                                sign * cs.rpm, tuple(sign * h for h in cs.half_power_rpm),
+                                usable)
+        if est is not None and sign < 0:
+            est = replace(est, rpm=-est.rpm, runup_peak_rpm=-est.runup_peak_rpm,
+                          mode_rpm=-est.mode_rpm)
+        out[(cs.order, cs.probe, cs.time_s)] = est
     return out

@@ -154,3 +154,34 @@ def test_sweep_corrected_criticals_within_0p2_percent_of_the_steady_state_peak(
     record_property("sweep_correction", f"{model} {rate:g} r/min/s: worst corrected "
                     f"{worst:.3f} %, worst raw {worst_raw:.3f} %\n" + "\n".join(rows))
     assert worst_raw > 2 * GOAL_PCT          # the raw peaks alone would not meet the goal
+
+
+def test_a_counter_rotating_hp_is_corrected_on_its_signed_speed():
+    """HP at -1.5 x LP (config/rotors/counter_rotating.yaml): the 1xHP criticals are the
+    backward resonance at HP -3415 r/min, reported signed; the estimate keeps the sign and
+    meets the same goal against the model's steady-state peak."""
+    from rig_nodes.paths import CONFIG_DIR
+    cfg = load_rotor_config(CONFIG_DIR / "rotors" / "counter_rotating.yaml")
+    system, unb = build_model("lumped", cfg), default_unbalances(cfg)
+    ratio, lo, hi, rate = -1.5, 1800.0, 2600.0, 100.0
+    w0 = lo * RAD_S_PER_RPM
+    sim = Simulator(system, unb, SimConfig(sample_rate_hz=FS_HZ, initial_speed=(w0, ratio * w0),
+                                           probe_noise_um_rms=0.05, seed=2))
+    ss = unbalance_response(system, unb, [w0], hp_speeds=[ratio * w0])
+    sim.set_state(np.real(ss.dof["1xLP"][0] + ss.dof["1xHP"][0]),
+                  np.real(1j * w0 * ss.dof["1xLP"][0] + 1j * ratio * w0 * ss.dof["1xHP"][0]))
+    lp = lo + rate * np.arange(round((hi - lo) / rate * FS_HZ)) / FS_HZ
+    block = sim.run(len(lp), np.column_stack([lp, ratio * lp]) * RAD_S_PER_RPM)
+    result = track_orders(block.probes_um, {"lp": block.shaft[:, 0], "hp": block.shaft[:, 2]},
+                          FS_HZ, ("1xLP", "1xHP"), channel_names=tuple(sim.probe_names))
+    criticals = [c for c in find_critical_speeds(result) if c.order == "1xHP"]
+    estimates = steady_state_estimates(result, criticals)
+    peaks = steady_state_peaks(system, unb, np.arange(1500.0, 2900.0, 1.0),
+                               hp_law=lambda w: ratio * w)
+    assert len(criticals) == 8
+    for cs in criticals:
+        est = estimates[(cs.order, cs.probe, cs.time_s)]
+        ref = peaks[(cs.order, cs.probe)]
+        ref = float(ref[np.argmin(np.abs(ref - est.rpm))])
+        assert ref < 0 and est.rpm < 0 and cs.rpm < est.rpm      # signed; the raw peak late
+        assert abs(est.rpm / ref - 1) < GOAL_PCT / 100, (cs.probe, est.rpm, ref)
