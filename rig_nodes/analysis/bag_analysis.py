@@ -47,11 +47,13 @@ from rig_nodes.analysis.bag_record import (KEYPHASOR_TOPIC, PROBES_TOPIC, SHAFT_
 from rig_nodes.analysis.bode import (REJECTIONS, CriticalSpeed, bode_curves,
                                      find_critical_speeds)
 from rig_nodes.analysis.coincidence import notes as coincidence_notes
+from rig_nodes.analysis.error_bound import bound_deg, reflag_close_orders
 from rig_nodes.analysis.operating_ranges import Ranges, resolve_ranges
 from rig_nodes.analysis.orders import parse_orders, shafts_of
 from rig_nodes.analysis.quality import Quality
 from rig_nodes.analysis.result import OrderTrackResult
 from rig_nodes.analysis.spectrum import plot_waterfall, record_waterfalls, spectrum_summary
+from rig_nodes.analysis.sweep_correction import steady_state_estimates
 from rig_nodes.analysis.tracker import (DEFAULT_OUTPUT_RATE_HZ, choose_bandwidth,
                                         record_order_frequencies, record_passband, track_orders)
 from rig_nodes.errors import RigError
@@ -93,6 +95,11 @@ class BagAnalysis:
     rejected_peaks: list[CriticalSpeed] = field(default_factory=list)   # and why (reasons)
     waterfalls: list = field(default_factory=list, repr=False)   # spectrum.Waterfall per station
     faults: dict[str, Any] = field(default_factory=dict)   # the bag's fault labels (/rig/faults)
+    # (order, probe, time_s) of a critical -> its sweep-corrected estimate (sweep_correction)
+    steady_states: dict = field(default_factory=dict, repr=False)
+    # (n, K, C) close-order error bound of each estimate, percent (error_bound.py)
+    error_bound_pct: np.ndarray | None = field(default=None, repr=False)
+    slow_roll_vectors: np.ndarray | None = field(default=None, repr=False)   # (K, C) 0-pk
 
     # -- summary ---------------------------------------------------------------------------
     def critical_speed_dicts(self) -> list[dict[str, Any]]:
@@ -105,8 +112,36 @@ class BagAnalysis:
                                                         rate[d["shaft"]]))
             r = self.operating_range_rpm.get(d["shaft"])
             d["operating_range_rpm"] = list(r) if r else None
+            d.update(self._bound_at(cs))
+            est = self.steady_states.get((cs.order, cs.probe, cs.time_s))
+            d.update(est.to_dict() if est is not None else
+                     {"steady_state_rpm": None, "steady_state_rpm_std": None,
+                      "sweep_shift_pct": None})
             out.append(d)
         return out
+
+    def _slow_roll_dict(self) -> dict[str, Any] | None:
+        if self.slow_roll_vectors is None:
+            return None
+        res, u = self.result, self.result.unit
+        return {"speed_range_rpm": res.meta.get("slow_roll_rpm"),
+                "subtracted": {f"{o.name} {ch}": {
+                    f"amplitude_pkpk_{u}": float(2 * abs(self.slow_roll_vectors[k, c])),
+                    "phase_lag_deg": float(np.mod(-np.degrees(np.angle(
+                        self.slow_roll_vectors[k, c])), 360.0))}
+                    for k, o in enumerate(res.orders)
+                    for c, ch in enumerate(res.channel_names)}}
+
+    def _bound_at(self, cs: CriticalSpeed) -> dict[str, Any]:
+        """The close-order error bound of the estimate at a critical speed's peak."""
+        if self.error_bound_pct is None:
+            return {}
+        res = self.result
+        i = int(np.argmin(np.abs(res.times - cs.time_s)))
+        pct = float(self.error_bound_pct[i, res.order_index(cs.order),
+                                         res.channel_index(cs.probe)])
+        return {"close_order_error_bound_pct": pct,
+                "close_order_error_bound_deg": float(bound_deg(pct))}
 
     def to_dict(self) -> dict[str, Any]:
         rec, res = self.record, self.result
@@ -140,7 +175,9 @@ class BagAnalysis:
                 "output_rate_hz": _output_rate(res), "estimates": len(res),
                 "quality_bits": {q.name: int(q.value) for q in Quality},
                 "flagged_estimates": res.flags_summary(),
+                "orders_too_close": res.meta.get("orders_too_close"),
             },
+            "slow_roll": self._slow_roll_dict(),
             "operating_range_rpm": {k: list(v) for k, v in self.operating_range_rpm.items()},
             "operating_range_source": self.operating_range_source,
             "critical_speeds": self.critical_speed_dicts(),
@@ -163,7 +200,7 @@ class BagAnalysis:
     def table(self) -> str:
         """Critical speeds as a text table (what `rig analyze` prints)."""
         u = self.result.unit
-        head = (f"{'order':6} {'probe':6} {'r/min':>8} {'AF':>6} {f'{u} 0-pk':>9} "
+        head = (f"{'order':6} {'probe':6} {'r/min':>8} {'steady':>8} {'AF':>6} {f'{u} 0-pk':>9} "
                 f"{f'{u} pk-pk':>9} {'dphase':>7} {'margin %':>9} {'req %':>6} {'margin':6} "
                 "flags")
         lines = [f"bag {self.bag}: {self.record.duration_s:.1f} s at "
@@ -174,7 +211,10 @@ class BagAnalysis:
             margin = "-" if cs.separation_margin_pct is None else f"{cs.separation_margin_pct:.1f}"
             req = "-" if cs.required_margin_pct is None else f"{cs.required_margin_pct:.1f}"
             ok = {None: "-", True: "ok", False: "FAIL"}[cs.margin_ok]
-            lines.append(f"{cs.order:6} {cs.probe:6} {cs.rpm:8.1f} {cs.amplification_factor:6.2f} "
+            est = self.steady_states.get((cs.order, cs.probe, cs.time_s))
+            steady = "-" if est is None else f"{est.rpm:.1f}"
+            lines.append(f"{cs.order:6} {cs.probe:6} {cs.rpm:8.1f} {steady:>8} "
+                         f"{cs.amplification_factor:6.2f} "
                          f"{cs.peak_amplitude_0pk:9.3f} {cs.peak_amplitude_pkpk:9.3f} "
                          f"{cs.phase_change_deg:7.1f} {margin:>9} {req:>6} {ok:6} "
                          f"{','.join(cs.flag_names) or 'ok'}")
@@ -183,7 +223,9 @@ class BagAnalysis:
         lines.append(f"operating range: {self.operating_range_source}"
                      + "".join(f"; {k.upper()} {lo:g}-{hi:g} r/min"
                                for k, (lo, hi) in self.operating_range_rpm.items()))
-        lines.append("r/min of the order's shaft; amplitudes 0-pk and pk-pk; AF = API 684 "
+        lines.append("r/min of the order's shaft: the run-up peak and its steady-state estimate "
+                     "(the sweep taken out, docs/analysis.md); amplitudes 0-pk and pk-pk; "
+                     "AF = API 684 "
                      "amplification factor; dphase = change of the Bently phase lag between "
                      "the half-power points, deg; margin = API 684 separation margin")
         for f in self.faults.get("faults", []):
@@ -207,14 +249,8 @@ class BagAnalysis:
         res = self.result
         ones = [o for o in res.orders if o.harmonic == 1]
         if plots:
-            for o in ones:
-                crit = one_per_resonance([c for c in self.critical_speeds if c.order == o.name])
-                rng = self.operating_range_rpm.get(o.shaft)
-                files[f"bode_{o.name}"] = out / f"bode_{o.name}.png"
-                res.plot_bode(files[f"bode_{o.name}"], orders=[o], criticals=crit,
-                              operating_range_rpm=rng)
-                files[f"polar_{o.name}"] = out / f"polar_{o.name}.png"
-                res.plot_polar(files[f"polar_{o.name}"], orders=[o])
+            from rig_nodes.analysis.engineer_plots import write_engineer_plots
+            files.update(write_engineer_plots(self, out))    # Bode, polar, orbits
             ch = self.strongest_channel()
             files["order_map"] = out / f"order_map_{ch}.png"
             res.plot_order_map(files["order_map"], channel=ch)
@@ -247,15 +283,20 @@ class BagAnalysis:
         with open(path, "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["time_s", "order", "probe", "speed_rpm", f"amplitude_0pk_{u}",
-                        f"amplitude_pkpk_{u}", "phase_lag_deg", "math_phase_deg", "quality"])
+                        f"amplitude_pkpk_{u}", "phase_lag_deg", "math_phase_deg", "quality",
+                        "error_bound_pct"])
             for cv in bode_curves(res, orders=orders or None):
                 sel = slice(None, None, step)
                 amp, lag, phase = cv.amplitude_0pk[sel], cv.phase_lag_deg[sel], \
                     cv.math_phase_deg[sel]
-                for t, n, a, pl, ph, q in zip(cv.times[sel], cv.speed_rpm[sel], amp, lag, phase,
-                                              cv.quality[sel]):
+                bound = (np.full(len(cv.times), np.nan) if self.error_bound_pct is None else
+                         self.error_bound_pct[:, res.order_index(cv.order),
+                                              res.channel_index(cv.channel)])[sel]
+                for t, n, a, pl, ph, q, b in zip(cv.times[sel], cv.speed_rpm[sel], amp, lag,
+                                                 phase, cv.quality[sel], bound):
                     w.writerow([f"{t:.4f}", cv.order.name, cv.channel, f"{n:.2f}", f"{a:.6g}",
-                                f"{2 * a:.6g}", f"{pl:.3f}", f"{ph:.3f}", int(q)])
+                                f"{2 * a:.6g}", f"{pl:.3f}", f"{ph:.3f}", int(q),
+                                "" if not np.isfinite(b) else f"{b:.3g}"])
 
 
 def one_per_resonance(criticals: list[CriticalSpeed]) -> list[CriticalSpeed]:
@@ -291,13 +332,14 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
                 probes_topic: str = PROBES_TOPIC, shaft_topic: str = SHAFT_TOPIC,
                 keyphasor_topic: str = KEYPHASOR_TOPIC,
                 output_rate_hz: float = DEFAULT_OUTPUT_RATE_HZ, spectrum: bool = False,
-                spectrum_window_s: Any = None) -> BagAnalysis:
+                spectrum_window_s: Any = None, slow_roll_rpm: Any = None) -> BagAnalysis:
     """Analyse one recorded run (see the module doc); with `output_dir`, write the report.
 
     orders: tracked orders (default 1xLP, 1xHP, 2xLP, 2xHP; critical speeds come from
     the 1x ones).  bandwidth_hz: None = automatic (sqrt of the fastest sweep rate).
     operating_range_rpm / schedule: see operating_ranges.py (default: the schedule the
-    bag recorded on /rig/schedule_state, if any).  Problems with the data (damage,
+    bag recorded on /rig/schedule_state, if any).  slow_roll_rpm: (low, high) r/min of
+    the order's shaft: subtract the mean vector there (slow_roll.py).  Problems (damage,
     dropped blocks) are warnings (`BagAnalysis.warnings`), bad arguments RigError.
     Orders that coincide under the run's speed law are tracked once and named in a
     warning (coincidence.py).  spectrum: also the full spectrum and waterfall of each
@@ -312,8 +354,18 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
     record = read_bag_record(bag_path, probes_topic=probes_topic, shaft_topic=shaft_topic,
                              keyphasor_topic=keyphasor_topic, shafts=shafts_of(order_list))
     if not ranges and operating_range_rpm is None and schedule is None:
-        ranges, source, notes = resolve_ranges(recorded_schedule=record.schedule_name)
+        recorded = record.schedule_name
+        if not recorded:            # a batch run: the simulator's ready line names it
+            from rig_nodes.bag.rig_info import logged_run
+            recorded = logged_run(bag_path).get("schedule")
+            recorded = None if recorded == "inline" else recorded
+        ranges, source, notes = resolve_ranges(recorded_schedule=recorded)
     result, notes_track = track_record(record, order_list, bandwidth_hz, output_rate_hz)
+    slow_roll = None
+    if slow_roll_rpm is not None:
+        from rig_nodes.analysis.slow_roll import compensate
+        result, slow_roll = compensate(result, slow_roll_rpm)
+    result, bound = reflag_close_orders(result)
     criticals, rejected = [], []
     for o in [o for o in result.orders if o.harmonic == 1]:
         for cs in find_critical_speeds(result, ranges.get(o.shaft), orders=[o],
@@ -323,7 +375,9 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
     analysis = BagAnalysis(Path(bag_path), record, result, criticals, ranges, source,
                            record.warnings + notes + notes_track + rejection_notes(rejected)
                            + coincidence_notes(result.coincidences()),
-                           rejected_peaks=rejected)
+                           rejected_peaks=rejected,
+                           steady_states=steady_state_estimates(result, criticals),
+                           error_bound_pct=bound, slow_roll_vectors=slow_roll)
     if spectrum:
         analysis.waterfalls = record_waterfalls(record, result.orders,
                                                 window_s=spectrum_window_s)

@@ -42,6 +42,9 @@ def register(subparsers) -> None:
     p.add_argument("--spectrum-window", type=float, metavar="S",
                    help="segment length of the spectra, s (default 1: 1 Hz resolution; "
                         "0.01-60); implies --spectrum")
+    p.add_argument("--slow-roll", type=float, nargs=2, metavar=("LOW", "HIGH"),
+                   help="slow-roll compensation: subtract each order's mean vector at this "
+                        "speed range (r/min of the order's shaft) from every estimate")
     p.add_argument("--no-plots", action="store_true", help="skip the PNGs (faster)")
     p.set_defaults(func=run)
 
@@ -70,7 +73,9 @@ def run(args) -> int:
         analysis = analyze_bag(args.bag, output, orders=args.orders, bandwidth_hz=bandwidth,
                                operating_range_rpm=ranges or None, schedule=args.schedule,
                                plots=not args.no_plots, spectrum=args.spectrum,
-                               spectrum_window_s=args.spectrum_window)
+                               spectrum_window_s=args.spectrum_window,
+                               slow_roll_rpm=None if args.slow_roll is None
+                               else tuple(args.slow_roll))
     if args.json:
         json.dump(analysis.to_dict(), sys.stdout, indent=1)
         sys.stdout.write("\n")

@@ -116,10 +116,13 @@ def write_run_bag(path: Path, run, *, shaft=True, keyphasor=False, schedule="run
 
 
 def direct_analysis(run, n=None):
-    """What the bag analysis must reproduce: the tracker on the in-memory samples."""
+    """What the bag analysis must reproduce: the tracker on the in-memory samples, its
+    ORDERS_TOO_CLOSE from the close-order error bound (error_bound.py)."""
+    from rig_nodes.analysis.error_bound import reflag_close_orders
     n = n or len(run.times)
     res = track_orders(run.probes_um[:n], {k: v[:n] for k, v in run.angles.items()},
                        run.fs_hz, ORDERS, channel_names=run.probe_names)
+    res = reflag_close_orders(res)[0]
     return res, find_critical_speeds(res)
 
 
@@ -217,8 +220,8 @@ def test_summary_json_contract(full):
     for key, name in data["files"].items():
         path = out / name
         assert path.stat().st_size > 1000, key
-    assert {"bode_1xLP", "bode_1xHP", "polar_1xLP", "polar_1xHP", "order_map", "bode_table",
-            "summary"} == set(data["files"])
+    assert {"bode_1xLP", "bode_1xHP", "polar_1xLP", "polar_1xHP", "orbits", "order_map",
+            "bode_table", "summary"} == set(data["files"])
     rows = (out / "bode.csv").read_text().splitlines()
     assert rows[0].startswith("time_s,order,probe,speed_rpm,amplitude_0pk_um,amplitude_pkpk_um")
     assert len(rows) - 1 == pytest.approx(2 * 8 * 20 * 32, rel=0.02)   # 20 Hz, 2 orders, 8 probes
