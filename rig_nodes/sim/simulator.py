@@ -30,8 +30,11 @@ SHAFT_CHANNELS = ("lp_angle", "lp_speed", "hp_angle", "hp_speed")
 SHAFT_UNITS = ("rad", "rad/s", "rad", "rad/s")
 # Precision of each published block (rig_interfaces/SampleBlock data or data32): probes
 # (um) and bearing forces (N) in float32, 6e-8 relative, far below the probe noise;
-# shaft angles of thousands of radians (and their speeds) in float64.
-BLOCK_PRECISION = {"probes": "float32", "bearing_forces": "float32", "shaft_block": "float64"}
+# shaft angles of thousands of radians (and their speeds) in float32 relative to each
+# channel's line through the block's ends (float64 origin and step): 6e-8 of the
+# distance from the line, < 1e-9 rad in a run-up (float32 of the angle: ~1e-4 rad).
+BLOCK_PRECISION = {"probes": "float32", "bearing_forces": "float32",
+                   "shaft_block": "float32_line"}
 # A probe displacement this large is a divergence, not a vibration: rotor-to-casing
 # clearances are millimetres. Checked once per block (a max over the block's outputs).
 MAX_PROBE_DISPLACEMENT_M = 1.0

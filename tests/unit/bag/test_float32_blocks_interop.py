@@ -40,9 +40,10 @@ def bag(tmp_path):
     return tmp_path / "b", data
 
 
-def test_the_simulator_sends_probes_and_forces_as_float32_and_shafts_as_float64():
-    assert BLOCK_PRECISION == {"probes": "float32", "bearing_forces": "float32",
-                               "shaft_block": "float64"}
+def test_the_simulator_sends_probes_and_forces_as_float32():
+    # shaft blocks: float32 relative to a line (test_shaft_block_line32.py)
+    assert (BLOCK_PRECISION["probes"], BLOCK_PRECISION["bearing_forces"]) == ("float32",
+                                                                              "float32")
 
 
 def test_the_rigs_reader_returns_the_float32_samples(bag):
