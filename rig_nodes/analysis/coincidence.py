@@ -30,6 +30,7 @@ first settling time is jointly estimated, flagged ORDERS_TOO_CLOSE: the lines ar
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -55,6 +56,15 @@ def _run_lengths(close: np.ndarray, carried: int) -> np.ndarray:
     return np.where(close, np.where(last_false < 0, run + carried, run), 0)
 
 
+@lru_cache(maxsize=16)
+def _pairs(k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Index pairs i < j in the order of nested loops (0, 1), (0, 2), ..., (1, 2), ...
+    (numpy.triu_indices costs ~0.2 ms a call: once per order count)."""
+    first, second = np.triu_indices(k, 1)
+    first.flags.writeable = second.flags.writeable = False
+    return first, second
+
+
 def merge_map(line_freq_hz: np.ndarray, bandwidth_hz: float, fs_est_hz: float,
               min_order_hz: float, carried: np.ndarray | None = None,
               causal: bool = True) -> tuple[np.ndarray, np.ndarray]:
@@ -71,20 +81,24 @@ def merge_map(line_freq_hz: np.ndarray, bandwidth_hz: float, fs_est_hz: float,
     tol = COINCIDENT_BANDWIDTHS * bandwidth_hz
     need = persistence_steps(bandwidth_hz, fs_est_hz)
     active = f >= min_order_hz
-    for i in range(k):
-        for j in range(i + 1, k):
-            close = (np.abs(f[:, i] - f[:, j]) < tol) & active[:, i] & active[:, j]
-            if not close.any():
-                continue
-            run = _run_lengths(close, 0 if carried is None else int(carried[i, j]))
-            runs[i, j] = run[-1]
-            if causal:
-                hit = run >= need
-            else:
-                ahead = _run_lengths(close[::-1], 0)[::-1]    # steps to the stretch's end
-                hit = close & (run + ahead - 1 >= need)
-            free = hit & (merge[:, j] < 0)
-            merge[free, j] = i
+    # every pair at once (a streamed block usually has none close); then pair by pair,
+    # in order, only those that are
+    first, second = _pairs(k)
+    close_pairs = (np.abs(f[:, first] - f[:, second]) < tol) & active[:, first] \
+        & active[:, second]
+    any_close = close_pairs.any(axis=0).tolist()
+    for p in (p for p, hit in enumerate(any_close) if hit):
+        i, j = int(first[p]), int(second[p])
+        close = close_pairs[:, p]
+        run = _run_lengths(close, 0 if carried is None else int(carried[i, j]))
+        runs[i, j] = run[-1]
+        if causal:
+            hit = run >= need
+        else:
+            ahead = _run_lengths(close[::-1], 0)[::-1]    # steps to the stretch's end
+            hit = close & (run + ahead - 1 >= need)
+        free = hit & (merge[:, j] < 0)
+        merge[free, j] = i
     return merge, runs
 
 

@@ -317,25 +317,31 @@ class KalmanOrderEstimator:
         if n_out and first_out - self.base_out != o0:
             # the numba kernel does not bounds-check: refuse to write anywhere else
             raise AssertionError("output slots out of step with the output store")
+        sa, oa = st.arrays, ou.arrays
         _forward(signals, theta, np.ascontiguousarray(active, dtype=np.uint8), self.q, self.w,
                  self.x, self.P, self.alpha, self.nv, j0, self.every, self.base_out,
-                 st["kg"][r0:], st["hv"][r0:], st["ev"][r0:], st["si"][r0:], st["rs"][r0:],
-                 ou["xo"], ou["po"], ou["xf"], ou["nv"])
+                 sa["kg"][r0:], sa["hv"][r0:], sa["ev"][r0:], sa["si"][r0:], sa["rs"][r0:],
+                 oa["xo"], oa["po"], oa["xf"], oa["nv"])
         # a reset after step t restarts the order at t + 1
-        rs = st["rs"][r0:r0 + m].astype(bool)
-        restart = np.where(rs, (j0 + 1 + np.arange(m))[:, None], -1)
-        restart = np.vstack([self._restart[None, :], restart])
-        restart = np.maximum.accumulate(restart, axis=0)   # [t]: latest restart <= j0 + t
+        rs = sa["rs"][r0:r0 + m]
+        pick = slice((first_out * self.every) - j0, m, self.every)
+        if rs.any():
+            restart = np.where(rs.astype(bool), (j0 + 1 + np.arange(m))[:, None], -1)
+            restart = np.vstack([self._restart[None, :], restart])
+            restart = np.maximum.accumulate(restart, axis=0)  # [t]: latest restart <= j0 + t
+            restart_out, restart_last = restart[:-1][pick], restart[-1].copy()
+        else:                        # the usual block: no reset, every row the last restart
+            restart_out = restart_last = self._restart
         if n_out:
-            pick = slice((first_out * self.every) - j0, m, self.every)
-            ou["speed"][o0:o0 + n_out, :speeds.shape[1]] = speeds[pick]
-            ou["accel"][o0:o0 + n_out, :accels.shape[1]] = accels[pick]
-            ou["sample"][o0:o0 + n_out] = samples[pick]
-            ou["step"][o0:o0 + n_out] = steps[pick]
-            ou["restart"][o0:o0 + n_out] = restart[:-1][pick]
-            ou["carrier"][o0:o0 + n_out] = 0.0 if carriers is None else carriers[pick]
-            ou["merge"][o0:o0 + n_out] = -1 if merge is None else merge[pick]
-        self._restart[:] = restart[-1]
+            rows = slice(o0, o0 + n_out)
+            oa["speed"][rows, :speeds.shape[1]] = speeds[pick]
+            oa["accel"][rows, :accels.shape[1]] = accels[pick]
+            oa["sample"][rows] = samples[pick]
+            oa["step"][rows] = steps[pick]
+            oa["restart"][rows] = restart_out
+            oa["carrier"][rows] = 0.0 if carriers is None else carriers[pick]
+            oa["merge"][rows] = -1 if merge is None else merge[pick]
+        self._restart = restart_last
         st.size += m
         ou.size += n_out
 
@@ -344,6 +350,8 @@ class KalmanOrderEstimator:
         the order was reset (its estimate has no data beyond t); a large value if none."""
         rs = self.steps["rs"][:self.steps.size].astype(bool)
         out = np.full((len(out_steps), self.n_ord), np.iinfo(np.int64).max // 2, np.int64)
+        if not rs.any():             # the usual stretch: no reset stored
+            return out
         for k in range(self.n_ord):
             at = np.flatnonzero(rs[:, k]) + self.base_step
             pos = np.searchsorted(at, out_steps)

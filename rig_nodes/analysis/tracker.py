@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -75,10 +76,14 @@ class TrackerSetup:
     def q(self) -> float:
         return bw.process_noise(self.bandwidth_hz, self.fs_est_hz)
 
-    @property
+    @cached_property
     def coefficients(self) -> np.ndarray:
-        """(K, S): order k's line is sum_s coefficients[k, s] * Psi_s (order_spec.py)."""
-        return coefficient_matrix(self.orders, self.shafts)
+        """(K, S): order k's line is sum_s coefficients[k, s] * Psi_s (order_spec.py).
+        Computed once (Fractions to floats: ~0.3 ms, several times per streamed block);
+        read-only, the setup is immutable."""
+        c = coefficient_matrix(self.orders, self.shafts)
+        c.flags.writeable = False
+        return c
 
     def combine(self, per_shaft: np.ndarray) -> np.ndarray:
         """(n, S) shaft angles, speeds or accelerations -> (n, K) of each order's line.
