@@ -21,8 +21,7 @@ HEADER: Layout = (("stamp", TIME), ("frame_id", "string"))
 SAMPLE_BLOCK: Layout = (
     ("header", HEADER), ("sequence", "uint64"), ("sample_period", "float64"),
     ("channel_names", "string[]"), ("units", "string[]"), ("n_samples", "uint32"),
-    ("data", "float64[]"), ("data32", "float32[]"), ("data32_origin", "float64[]"),
-    ("data32_step", "float64[]"))
+    ("data", "float64[]"), ("data32", "float32[]"))
 KEYPHASOR_EVENTS: Layout = (
     ("header", HEADER), ("sequence", "uint64"), ("shaft", "string"),
     ("first_revolution", "uint64"), ("times", "float64[]"))

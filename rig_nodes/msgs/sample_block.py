@@ -19,9 +19,10 @@ Layout (XCDR1 LE): Header{stamp{int32 sec, uint32 nanosec}, string
 frame_id}, uint64 sequence, float64 sample_period, string[] channel_names,
 string[] units, uint32 n_samples, float64[] data, float32[] data32 (the samples,
 sample-major ``x[i * n_channels + c]``, in one of the two: data32 for half the bytes
-where float32 is precise enough, e.g. the simulator's probes and bearing forces),
-float64[] data32_origin, float64[] data32_step (empty, or data32 is relative to the
-line origin[c] + step[c] * i: the simulator's shaft angles and speeds).
+where float32 is precise enough, e.g. the simulator's probes and bearing forces).
+With the samples in data32, data is empty or holds a straight line per channel that
+data32 is relative to: ``origin[0..C-1], step[0..C-1]``, x[i, c] = data32[i, c] +
+origin[c] + step[c] * i (the simulator's shaft angles and speeds).
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rig_nodes.errors import RigError
-from rig_nodes.msgs.cdr import HEADER_SIZE, CdrReader, CdrWriter
+from rig_nodes.msgs.cdr import CdrReader, CdrWriter
 from rig_nodes.msgs.stamps import header_values, seconds, stamp_ns
 
 _STAMP = struct.Struct("<iI")
@@ -121,59 +122,63 @@ def decode_sample_block(raw: bytes, what: str = "SampleBlock") -> SampleBlockDat
     # bytes of padding. Such a message is complete: it holds its samples, and data32
     # would be empty. Without float64 samples, data32 must be there.
     flat32 = flat[:0] if flat.size and r.left < 4 else r.f32_array("data32")
-    # data32_origin and data32_step came later still: before them a message ended after
-    # data32 (perhaps with up to 4 zero bytes of rclpy's slack, which read as empty).
-    origin = r.f64_array("data32_origin") if r.left >= 4 else flat[:0]
-    step = r.f64_array("data32_step") if r.left >= 4 else flat[:0]
     if not (math.isfinite(period) and period > 0.0):
         raise RigError(f"{what}.sample_period = {period!r}: must be a finite number > 0 (s)")
+    n_ch = len(names)
+    line = flat[:0]
     if flat.size and flat32.size:
-        raise RigError(f"{what}.data32 = <{flat32.size} values>: must be empty when data "
-                       f"holds the samples ({flat.size} values); the samples go in one of them")
-    for line_field, line in (("data32_origin", origin), ("data32_step", step)):
-        if line.size and (line.size != len(names) or not flat32.size):
-            raise RigError(f"{what}.{line_field} = <{line.size} values>: must be empty or "
-                           f"one value per channel ({len(names)}), and only with the samples "
-                           "in data32")
+        if flat.size != 2 * n_ch:
+            raise RigError(f"{what}.data32 = <{flat32.size} values>: must be empty when data "
+                           f"holds the samples ({flat.size} values); the samples go in one "
+                           f"of them (with the samples in data32, data is empty or the line "
+                           f"data32 is relative to: 2 x {n_ch} channels = {2 * n_ch} values)")
+        line = flat
     if flat32.size:
         flat = flat32.astype(np.float64)
         field = "data32"
     else:
         field = "data"
-    if flat.size != n * len(names):
+    if flat.size != n * n_ch:
         raise RigError(f"{what}.{field} = <{flat.size} values>: must hold n_samples x channels "
-                       f"= {n} x {len(names)} = {n * len(names)} values (sample-major)")
-    samples = flat.reshape(n, len(names))
-    if origin.size:
-        samples += origin
-    if step.size:
-        samples += np.arange(n, dtype=np.float64)[:, None] * step
+                       f"= {n} x {n_ch} = {n * n_ch} values (sample-major)")
+    samples = flat.reshape(n, n_ch)
+    if line.size:                     # x = data32 + origin + step * i
+        samples += line[:n_ch]
+        samples += np.arange(n, dtype=np.float64)[:, None] * line[n_ch:]
     return SampleBlockData(stamp, frame, seq, period, names, units, samples)
 
 
 PRECISIONS = ("float64", "float32", "float32_line")
 
 
-def line_through_ends(samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per channel, the straight line through the block's first and last sample:
-    (origin, step per sample); 0 for a channel whose ends are not finite (its
-    non-finite samples then stay as they are in float32)."""
+def line_through_ends(samples: np.ndarray) -> np.ndarray:
+    """Per channel, the straight line through the block's first and last sample, as
+    SampleBlock carries it: (origin[0..C-1], step per sample[0..C-1]); 0 for a channel
+    whose ends are not finite (its samples then go in float32 as they are)."""
     n = samples.shape[0]
-    origin = samples[0].astype(np.float64) if n else np.zeros(samples.shape[1])
+    origin = samples[0].astype(np.float64)
     step = (samples[-1] - origin) / (n - 1) if n > 1 else np.zeros_like(origin)
     bad = ~(np.isfinite(origin) & np.isfinite(step))
     if bad.any():
         origin = np.where(bad, 0.0, origin)
         step = np.where(bad, 0.0, step)
-    return origin, step
+    return np.concatenate([origin, step])
+
+
+def relative_to_line(samples: np.ndarray, line: np.ndarray) -> np.ndarray:
+    """samples - (origin + step * i), float64."""
+    n_ch = samples.shape[1]
+    residual = samples - line[:n_ch]
+    residual -= np.arange(samples.shape[0], dtype=np.float64)[:, None] * line[n_ch:]
+    return residual
 
 
 class SampleBlockEncoder:
     """Serializes rig_interfaces/SampleBlock for one topic's fixed channels, the samples
-    in `data` (precision "float64"), in `data32` ("float32", half the bytes) or in
-    `data32` relative to each channel's line through the block's first and last sample
-    ("float32_line": data32_origin, data32_step; for channels such as shaft angles that
-    grow far beyond their resolution: float32 keeps 6e-8 of the distance from the line)."""
+    in `data` (precision "float64"), in `data32` ("float32", half the bytes), or in
+    `data32` relative to each channel's line through the block's first and last sample,
+    the line in `data` ("float32_line": for channels such as shaft angles that grow far
+    beyond their resolution; float32 keeps 6e-8 of the distance from the line)."""
 
     def __init__(self, frame_id: str, channel_names: Sequence[str], units: Sequence[str],
                  precision: str = "float64"):
@@ -192,10 +197,8 @@ class SampleBlockEncoder:
         w.strings(list(units))
         self._counts = w.slot(8, align=4)        # n_samples, len(data)
         self._template = bytes(w.buf)
-        # float64 data start 8-aligned.  The message ends after its last field: rclpy's
-        # serialize_message would add slack (its size of each empty float64[] as if
-        # 8-aligned, cdr.py), which readers that check the length, as rosbags does,
-        # refuse beyond 3 bytes; rclpy reads these bytes the same.
+        # float64 data start 8-aligned.  rclpy sizes an empty float64[] as if aligned to 8
+        # too: these bytes are then slack at the end (cdr.py), same length either way.
         self._data_pad = bytes(w.padding(8))
 
     def encode(self, sec: int, nanosec: int, sequence: int, sample_period: float,
@@ -212,27 +215,21 @@ class SampleBlockEncoder:
             _COUNTS.pack_into(head, self._counts, n, data.size)
             # data32 empty: its count right after the (8-aligned, 8-byte) samples
             if data.size:
-                return b"".join((head, self._data_pad, data.data, _EMPTY_COUNT * 3))
-            return b"".join((head, _EMPTY_COUNT * 3))
-        if self.precision == "float32_line":
-            origin, step = line_through_ends(samples)
-            residual = samples - origin
-            residual -= np.arange(n, dtype=np.float64)[:, None] * step
-            data32 = np.ascontiguousarray(residual, dtype="<f4")
-        else:
-            data32 = np.ascontiguousarray(samples, dtype="<f4")
+                return b"".join((head, self._data_pad, data.data, _EMPTY_COUNT))
+            return b"".join((head, _EMPTY_COUNT, self._data_pad))
+        if self.precision == "float32_line" and n:
+            line = line_through_ends(samples).astype("<f8")
+            data32 = np.ascontiguousarray(relative_to_line(samples, line), dtype="<f4")
+            _COUNTS.pack_into(head, self._counts, n, line.size)
+            # the line 8-aligned in data (it ends 8-aligned: data32's count follows as is)
+            return b"".join((head, self._data_pad, line.data, _U32.pack(data32.size),
+                             data32.data))
+        data32 = np.ascontiguousarray(samples, dtype="<f4")
         _COUNTS.pack_into(head, self._counts, n, 0)
-        parts = [head, _U32.pack(data32.size), data32.data]
-        size = len(head) - HEADER_SIZE + 4 + data32.nbytes   # what alignment counts
-        if self.precision == "float32_line":
-            for line in (origin, step):
-                size += 4
-                pad = -size % 8          # the float64 values 8-aligned after their count
-                parts += [_U32.pack(line.size), bytes(pad), line.astype("<f8").data]
-                size += pad + 8 * line.size
-        else:
-            parts += [_EMPTY_COUNT, _EMPTY_COUNT]                # data32_origin, data32_step
-        return b"".join(parts)
+        # No slack after the samples: rclpy's serialize_message would add up to 4 bytes
+        # (its size of the empty float64[] data, as if 8-aligned), which readers that
+        # check the length, as rosbags does, refuse; rclpy reads these bytes the same.
+        return b"".join((head, _U32.pack(data32.size), data32.data))
 
 
 _EMPTY_COUNT = bytes(4)
@@ -243,18 +240,17 @@ def sample_block_values(t0: float, dt: float, sequence: int, channel_names: Sequ
                         units: Sequence[str], samples: np.ndarray, frame_id: str = "",
                         precision: str = "float64") -> dict:
     """The field dict of a SampleBlock for `cdr.encode` (tests, simulated bags); the
-    samples in `data` (precision "float64"), `data32` ("float32") or `data32` relative to
-    each channel's line through the first and last sample ("float32_line")."""
+    samples in `data` (precision "float64"), `data32` ("float32"), or `data32` relative
+    to each channel's line through the first and last sample, the line in `data`
+    ("float32_line")."""
     samples = np.asarray(samples, dtype=float)
     empty = np.zeros(0)
-    origin = step = empty
-    data32 = samples if precision == "float32" else empty
-    if precision == "float32_line":
-        origin, step = line_through_ends(samples)
-        data32 = samples - origin - np.arange(samples.shape[0])[:, None] * step
+    data, data32 = (samples, empty) if precision == "float64" else (empty, samples)
+    if precision == "float32_line" and samples.shape[0]:
+        data = line_through_ends(samples)
+        data32 = relative_to_line(samples, data)
     return {"header": header_values(t0, frame_id), "sequence": int(sequence),
             "sample_period": float(dt), "channel_names": list(channel_names),
             "units": list(units), "n_samples": int(samples.shape[0]),
-            "data": samples if precision == "float64" else empty,
-            "data32": data32, "data32_origin": origin, "data32_step": step}
+            "data": data, "data32": data32}
 

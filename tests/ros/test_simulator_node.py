@@ -25,15 +25,20 @@ PARAMS = ["--ros-args", "--params-file", str(CONFIG_DIR / "simulator.yaml")]
 
 def decode(raw: bytes) -> tuple:
     """(message, samples (n, channels)) of a serialized SampleBlock, by rclpy: the samples
-    are in data (float64) or data32 (float32, sim.BLOCK_PRECISION)."""
+    are in data (float64) or data32 (float32, sim.BLOCK_PRECISION), data32 perhaps relative
+    to the line in data, origin[c] + step[c] * i (the shaft block)."""
     from rclpy.serialization import deserialize_message
     from rig_interfaces.msg import SampleBlock
     msg = deserialize_message(raw, SampleBlock)
     n, c = msg.n_samples, len(msg.channel_names)
-    assert not (len(msg.data) and len(msg.data32))
-    values = np.frombuffer(msg.data, "<f8") if len(msg.data) else \
-        np.frombuffer(msg.data32, "<f4").astype(np.float64)
-    return msg, values.reshape(n, c)
+    if not len(msg.data32):
+        return msg, np.frombuffer(msg.data, "<f8").reshape(n, c)
+    values = np.frombuffer(msg.data32, "<f4").astype(np.float64).reshape(n, c)
+    if len(msg.data):
+        line = np.frombuffer(msg.data, "<f8")
+        assert line.size == 2 * c
+        values = values + line[:c] + np.arange(n)[:, None] * line[c:]
+    return msg, values
 
 
 class Blocks:
@@ -92,6 +97,13 @@ def test_batch_run_equals_the_core_bit_for_bit(spawn, rclpy_node, spin_until):
     assert np.array_equal(got, np.vstack(expected).astype(np.float32))
     shafts = np.vstack([d for _, d in shaft.items])
     assert shafts[-1, 1] == pytest.approx(sched.setpoint(2.0 - core.dt)[0], rel=0.02)
+    # shaft blocks: float32 relative to each channel's line, as rclpy reads them
+    assert BLOCK_PRECISION["shaft_block"] == "float32_line"
+    assert all(len(m.data) == 8 for m, _ in shaft.items)     # origin and step of 4 channels
+    # continuous across blocks: each block's first angle follows the previous block's last
+    angles = shafts[:, [0, 2]]
+    assert np.all(np.diff(angles, axis=0) >= 0) and angles[-1, 0] > 0
+    assert np.abs(np.diff(angles, 2, axis=0)).max() < 1e-6     # rad: no jump at a boundary
 
 
 def test_speed_command_from_another_process_changes_the_shaft_speed(spawn, rclpy_node,

@@ -52,17 +52,12 @@ def _clock(i: int):
 
 
 def _sample_block(i: int):
-    # The bytes the rig's publishers send (msgs.SampleBlockEncoder, exact CDR): rclpy's
-    # serialize_message of this definition ends in 8-12 bytes of slack (it sizes each
-    # empty float64[] as if 8-aligned), more than rosbags accepts.
-    import numpy as np
-
-    from rig_nodes.msgs import SampleBlockEncoder
+    from rig_interfaces.msg import SampleBlock
     n_samples, channels = 20, ["D1_x", "D1_y", "D3_x", "D3_y"]
     data = [float(i * 1000 + k) for k in range(n_samples * len(channels))]
-    raw = SampleBlockEncoder("", channels, ["um"] * len(channels)).encode(
-        0, 0, i, 5e-5, np.reshape(data, (n_samples, len(channels))))
-    return raw, (i, data[-1])
+    msg = SampleBlock(sequence=i, sample_period=5e-5, channel_names=channels,
+                      units=["um"] * len(channels), n_samples=n_samples, data=data)
+    return msg, (i, data[-1])
 
 
 # (topic, type, maker, offered QoS) -- the rig's topic names and types
@@ -82,8 +77,7 @@ def make_messages(count: int, period_ns: int = 10_000_000) -> list[Written]:
     for i in range(count):
         for k, (topic, type_name, maker, _) in enumerate(TOPICS):
             msg, value = maker(i)
-            raw = msg if isinstance(msg, bytes) else serialize_message(msg)
-            out.append(Written(topic, type_name, raw,
+            out.append(Written(topic, type_name, serialize_message(msg),
                                T0_NS + i * period_ns + k * 1000, value))
     return out
 

@@ -1,4 +1,4 @@
-"""Shaft blocks in float32 relative to a line per channel (SampleBlock data32_origin/_step).
+"""Shaft blocks in float32 relative to a line per channel (SampleBlock data32, the line in data).
 
 The simulator sends its shaft angles and speeds as float32 residuals from each
 channel's line through the block's first and last sample (sim.BLOCK_PRECISION
@@ -6,8 +6,8 @@ channel's line through the block's first and last sample (sim.BLOCK_PRECISION
 angle axis (thousands of rad) are within 2^-24 of the residual of their exact
 values (< 1e-9 rad), where float32 of the angle itself is ~1e-4 rad off; the
 order tracker's phase from the decoded angles is the phase from the exact ones
-to < 1e-6 rad; rosbags decodes the new fields from the definitions the bag
-stores; messages written before the fields existed still decode.
+to < 1e-6 rad; rosbags reads such a bag from the definitions it stores; the
+encoder and the generic layout writer make the same bytes.
 """
 
 from __future__ import annotations
@@ -115,36 +115,31 @@ def test_the_generic_writer_and_the_encoder_make_the_same_bytes():
         values = msgs.sample_block_values(10.0, 1.0 / FS, 3, SHAFT_CHANNELS, SHAFT_UNITS, x,
                                           frame, precision="float32_line")
         assert raw == msgs.encode(values, msgs.SAMPLE_BLOCK)
+        fields = msgs.decode(raw, msgs.SAMPLE_BLOCK, "b")
+        line = fields["data"]
+        assert np.array_equal(line, np.r_[x[0], (x[-1] - x[0]) / (len(x) - 1)])
         assert np.array_equal(msgs.decode_sample_block(raw).data,
-                              msgs.decode(raw, msgs.SAMPLE_BLOCK, "b")["data32"]
-                              .reshape(x.shape).astype(float)
-                              + values["data32_origin"]
-                              + np.arange(len(x))[:, None] * values["data32_step"])
+                              fields["data32"].reshape(x.shape).astype(float) + line[:4]
+                              + np.arange(len(x))[:, None] * line[4:])
 
 
-def test_messages_from_before_the_line_fields_decode():
-    """A float32 block of the definition before data32_origin/_step ends after data32
-    (or with up to 4 bytes of rclpy's slack): its samples are data32 as they are."""
-    _, x = run_up_shafts(0.0, 0.01)
-    raw = msgs.SampleBlockEncoder("sim", SHAFT_CHANNELS, SHAFT_UNITS, "float32") \
-        .encode(0, 0, 0, 1.0 / FS, x)
-    old = raw[:-8]                                   # no data32_origin, data32_step counts
-    for cut in (old, old + bytes(4)):
-        assert np.array_equal(msgs.decode_sample_block(cut).data,
-                              x.astype(np.float32).astype(float))
+def test_an_empty_block_has_no_line():
+    enc = msgs.SampleBlockEncoder("sim", SHAFT_CHANNELS, SHAFT_UNITS, "float32_line")
+    b = msgs.decode_sample_block(enc.encode(0, 0, 0, 1.0 / FS, np.zeros((0, 4))))
+    assert b.data.shape == (0, 4)
 
 
 def test_a_line_of_the_wrong_length_is_refused():
     _, x = run_up_shafts(0.0, 0.01)
     values = msgs.sample_block_values(0.0, 1.0 / FS, 0, SHAFT_CHANNELS, SHAFT_UNITS, x,
                                       precision="float32_line")
-    values["data32_step"] = values["data32_step"][:3]
-    with pytest.raises(RigError, match=r"data32_step = <3 values>: must be empty or one value per "
-                             r"channel \(4\)"):
+    values["data"] = values["data"][:7]
+    with pytest.raises(RigError, match=r"data32 = <800 values>: must be empty when data "
+                                       r"holds the samples \(7 values\).*2 x 4 channels = 8"):
         msgs.decode_sample_block(msgs.encode(values, msgs.SAMPLE_BLOCK))
 
 
-def test_rosbags_decodes_the_line_fields_from_the_bags_definitions(tmp_path):
+def test_rosbags_reads_the_shaft_blocks_from_the_bags_definitions(tmp_path):
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
     _, x = run_up_shafts(30.0, 0.5)
@@ -159,13 +154,13 @@ def test_rosbags_decodes_the_line_fields_from_the_bags_definitions(tmp_path):
     store = get_typestore(Stores.EMPTY)
     with Reader(tmp_path / "b") as reader:
         (conn,) = reader.connections
-        assert "float64[] data32_origin" in conn.msgdef.data
         store.register(get_types_from_msg(conn.msgdef.data, conn.msgtype))
         theirs = []
         for _, _, raw in reader.messages(connections=[conn]):
             m = store.deserialize_cdr(raw, conn.msgtype)
-            assert m.data.size == 0 and m.data32_origin.size == m.data32_step.size == 4
-            r = m.data32.astype(float).reshape(m.n_samples, len(m.channel_names))
-            theirs.append(r + m.data32_origin + np.arange(m.n_samples)[:, None] * m.data32_step)
+            c = len(m.channel_names)
+            assert m.data.size == 2 * c                         # the line: origin, step
+            r = m.data32.astype(float).reshape(m.n_samples, c)
+            theirs.append(r + m.data[:c] + np.arange(m.n_samples)[:, None] * m.data[c:])
     assert np.array_equal(np.concatenate(theirs), ours)
     assert np.abs(ours - x).max() < 1e-9

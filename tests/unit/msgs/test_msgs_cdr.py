@@ -57,19 +57,15 @@ def test_sample_block_encoder_writes_what_rclpy_writes(frame_id, channels, n):
     raw = enc.encode(12, 345_000_000, 99, 5e-5, data)
     assert deserialize_message(raw, SampleBlock) == ref
     expected = serialize_message(ref)
-    # the same bytes up to rclpy's slack at the end (each empty float64[] sized as if
-    # 8-aligned; not written here, see the encoder), its padding bytes left unset
-    assert 0 <= len(expected) - len(raw) <= 12
+    assert len(raw) == len(expected)
     assert raw[:16] == expected[:16]                 # header, stamp, frame_id length
     if n:
-        # the samples, then the counts (0) of data32, data32_origin and data32_step
-        assert raw[-8 * data.size - 12:] == expected[len(raw) - 8 * data.size - 12:len(raw)]
-        assert raw[-12:] == bytes(12)
-    # the generic layout writer is an independent way to the same bytes (plus the slack)
+        # the samples, then data32's count (0)
+        assert raw[-8 * data.size - 4:] == expected[-8 * data.size - 4:]
+        assert raw[-4:] == bytes(4)
+    # the generic layout writer is an independent way to the same bytes
     values = msgs.sample_block_values(12.345, 5e-5, 99, channels, ref.units, data, frame_id)
-    generic = msgs.encode(values, msgs.SAMPLE_BLOCK)
-    assert generic[:len(raw)] == raw and generic[len(raw):] == bytes(len(generic) - len(raw))
-    assert len(generic) == len(expected)
+    assert raw == msgs.encode(values, msgs.SAMPLE_BLOCK)
 
 
 @pytest.mark.parametrize("frame_id", FRAME_IDS)
@@ -86,11 +82,9 @@ def test_float32_sample_blocks_are_what_rclpy_writes_and_decode_to_the_float32_v
     assert deserialize_message(raw, SampleBlock) == ref
     # the same bytes up to rclpy's slack at the end (the empty float64[] data sized as if
     # 8-aligned; not written here, see the encoder), its padding bytes left unset
-    assert 0 <= len(expected) - len(raw) <= 12
+    assert 0 <= len(expected) - len(raw) <= 4
     assert raw[:16] == expected[:16]
-    # the samples, then the empty data32_origin and data32_step
-    assert raw[-4 * data.size - 12:] == expected[len(raw) - 4 * data.size - 12:len(raw)]
-    assert raw[-8:] == bytes(8)
+    assert raw[-4 * data.size - 4:] == expected[len(raw) - 4 * data.size - 4:len(raw)]
     values = msgs.sample_block_values(12.345, 5e-5, 99, channels, ref.units, data, frame_id,
                                       precision="float32")
     generic = msgs.encode(values, msgs.SAMPLE_BLOCK)
@@ -107,16 +101,14 @@ def test_a_sample_block_from_before_data32_decodes():
     after their float64 data, perhaps padded: complete, they decode. Without float64
     samples a message must carry data32."""
     ref, data = rclpy_block(7)
-    raw = msgs.SampleBlockEncoder(ref.header.frame_id, ref.channel_names, ref.units) \
-        .encode(12, 345_000_000, 41, 5e-5, data)
-    old = raw[:-12]                          # no data32, data32_origin, data32_step counts
-    assert raw[-12:] == bytes(12)
+    raw = serialize_message(ref)
+    old = raw[:-4]                                     # no data32 count
+    assert raw[-4:] == bytes(4)
     for cut in (old, old + bytes(2)):
         assert np.array_equal(msgs.decode_sample_block(cut).data, data)
-    empty = msgs.SampleBlockEncoder(ref.header.frame_id, ref.channel_names, ref.units) \
-        .encode(12, 0, 41, 5e-5, np.zeros((0, 3)))
+    empty, _ = rclpy_block(0)
     with pytest.raises(RigError, match=r"SampleBlock\.data32: message truncated"):
-        msgs.decode_sample_block(empty[:-10])          # 2 bytes of data32's count left
+        msgs.decode_sample_block(serialize_message(empty)[:-8])
 
 
 def test_a_sample_block_with_samples_in_both_fields_is_refused():
@@ -327,13 +319,8 @@ def test_every_cut_is_refused_naming_the_message(msg, decoder):
     raw = serialize_message(msg)
     whole = decoder(raw)
     # A SampleBlock with float64 samples may end after them (the definition before
-    # data32): a cut in its last fields, the empty counts of data32, data32_origin and
-    # data32_step (and rclpy's slack after them), loses nothing.
-    complete = len(raw)
-    if decoder is msgs.decode_sample_block:
-        exact = msgs.SampleBlockEncoder(msg.header.frame_id, msg.channel_names, msg.units) \
-            .encode(0, 0, 0, 1.0, np.asarray(msg.data).reshape(msg.n_samples, -1))
-        complete = len(exact) - 12
+    # data32): a cut in its last field, data32's empty count, loses nothing.
+    complete = len(raw) - 4 if decoder is msgs.decode_sample_block else len(raw)
     for cut in range(len(raw)):
         if cut >= complete:
             assert np.array_equal(decoder(raw[:cut], "a message").data, whole.data)
@@ -345,12 +332,10 @@ def test_every_cut_is_refused_naming_the_message(msg, decoder):
 def test_truncation_names_the_field_and_the_bytes():
     msg, _ = rclpy_block(n=4, channels=("D1_x", "D1_y", "D2_x"), frame_id="sim")
     raw = serialize_message(msg)
-    # data: bytes 116..211, the counts of data32 212..215, data32_origin 216..219,
-    # data32_step 220..223, rclpy's slack
-    assert len(raw) in (224, 228)
+    assert len(raw) == 216                # data: bytes 116..211, data32's count 212..215
     with pytest.raises(RigError, match=r"SampleBlock\.data: message truncated \(203 bytes; "
                                        r"the field needs bytes 116\.\.211\)"):
-        msgs.decode_sample_block(raw[:203])
+        msgs.decode_sample_block(raw[:-13])
     with pytest.raises(RigError, match=r"channel_names\[1\]: string length 5 does not fit "
                                        r"in the 2 bytes left"):
         msgs.decode_sample_block(raw[:58])

@@ -10,12 +10,11 @@ float64[] data              # float64: full precision
 float32[] data32            # float32: 24-bit mantissa, 6e-8 relative (the simulator's probes,
                             # um, and bearing forces, N: on a 100 um orbit the step is 8e-6 um,
                             # far below the probes' 0.05 um RMS noise); half the bytes
-# data32 may be relative to a straight line per channel (both fields empty: no line):
-#   x[i, c] = data32[i * len(channel_names) + c] + data32_origin[c] + data32_step[c] * i
+# With the samples in data32, data is empty or holds a straight line per channel that data32
+# is relative to, origin[0..C-1] then step per sample[0..C-1] (C = len(channel_names)):
+#   x[i, c] = data32[i * C + c] + data[c] + data[C + c] * i
 # The simulator's shaft block (angles to thousands of rad, speeds) is sent so, the line
 # through each channel's first and last sample of the block: float32 then keeps 6e-8 of
 # the distance from the line, a T^2 / 8 at an acceleration a over a block of T s (the
 # default run-up's angles: < 1e-9 rad), where float32 of the angles themselves would
 # keep only ~1e-4 rad.
-float64[] data32_origin     # one per channel, or empty; same unit as the channel
-float64[] data32_step       # one per channel, or empty; unit per sample
