@@ -127,8 +127,8 @@ def angle_matrix(angles: Any, shafts: tuple[str, ...], n_samples: int, fs_hz: fl
                        f"(n_samples,) array of unwrapped angles (rad); shafts needed: "
                        f"{', '.join(shafts)}")
     lowered = {str(k).lower(): v for k, v in angles.items()}
-    cols = []
-    for s in shafts:
+    out = np.empty((n_samples, len(shafts)))
+    for col, s in enumerate(shafts):
         if s not in lowered:
             raise RigError(f"{where} = <keys {sorted(angles.keys())}>: missing shaft {s!r}; "
                            f"the orders need angles for {', '.join(shafts)}")
@@ -144,8 +144,8 @@ def angle_matrix(angles: Any, shafts: tuple[str, ...], n_samples: int, fs_hz: fl
                 f"{where}[{s!r}][{i + 1}] - [{i}] = {a[i + 1] - a[i]:.4g} rad: angles must "
                 f"be unwrapped with |step| < pi per sample (speed < fs/2 = "
                 f"{fs_hz / 2:g} rev/s); use numpy.unwrap")
-        cols.append(a)
-    return np.ascontiguousarray(np.column_stack(cols)) if cols else np.zeros((n_samples, 0))
+        out[:, col] = a
+    return out
 
 
 def number_in(where: str, value: Any, low: float, high: float, unit: str = "") -> float:
