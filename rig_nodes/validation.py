@@ -61,7 +61,7 @@ def number(where: str, value: Any, *, low: float | None = None, high: float | No
            low_open: bool = False, high_open: bool = False, unit: str = "",
            integer: bool = False) -> float:
     """A finite real number inside [low, high] (or open ends); returns it as float/int."""
-    allowed = _range_text(low, high, low_open, high_open, unit, integer)
+    allowed = range_text(low, high, low_open, high_open, unit, integer)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise fail(where, value, allowed)
     try:
@@ -104,7 +104,9 @@ def _join(where: str, key: Any) -> str:
     return f"{where}.{key}" if where else str(key)
 
 
-def _range_text(low, high, low_open, high_open, unit, integer) -> str:
+def range_text(low: float | None, high: float | None, low_open: bool = False,
+               high_open: bool = False, unit: str = "", integer: bool = False) -> str:
+    """What `number` allows, in words ("must be a finite number > 0 and <= 10 (Hz)")."""
     kind = "an integer" if integer else "a finite number"
     parts = []
     if low is not None:

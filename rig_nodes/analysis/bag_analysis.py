@@ -52,6 +52,7 @@ from rig_nodes.analysis.result import OrderTrackResult
 from rig_nodes.analysis.tracker import (DEFAULT_OUTPUT_RATE_HZ, choose_bandwidth,
                                         record_order_frequencies, record_passband, track_orders)
 from rig_nodes.errors import RigError
+from rig_nodes.units import RPM_PER_RAD_S
 
 SUMMARY_FILE = "summary.json"
 BODE_TABLE_FILE = "bode.csv"
@@ -368,7 +369,7 @@ def _speed_rates(result: OrderTrackResult) -> dict[str, np.ndarray]:
     """d(speed)/dt of each shaft at the estimate times, r/min/s."""
     out = {}
     for s, w in result.shaft_speed_rad_s.items():
-        rpm = w * 60.0 / (2.0 * math.pi)
+        rpm = w * RPM_PER_RAD_S
         out[s] = np.gradient(rpm, result.times) if len(rpm) > 1 else np.zeros_like(rpm)
     return out
 

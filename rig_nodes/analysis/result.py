@@ -12,8 +12,8 @@ import numpy as np
 from rig_nodes.analysis.orders import Order, parse_order
 from rig_nodes.analysis.quality import Quality, flag_names
 from rig_nodes.errors import RigError
+from rig_nodes.units import RPM_PER_RAD_S
 
-RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 
 
 class AmplitudeViews:

@@ -27,7 +27,7 @@ def run(args):
 
     from rig_nodes import validation as v
     from rig_nodes.model.campbell import campbell
-    from rig_nodes.model.modal import RAD_S_PER_RPM
+    from rig_nodes.units import RAD_S_PER_RPM
     lp_max = rpm("--lp-max", args.lp_max, low=1.0)
     n = count("--speeds", args.speeds, 2, MAX_CAMPBELL_SPEEDS)
     harmonics = [count("--harmonics", h, 1, MAX_HARMONICS) for h in args.harmonics]

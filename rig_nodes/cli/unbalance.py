@@ -43,7 +43,7 @@ def run(args):
 
     from rig_nodes import validation as v
     from rig_nodes.model.config import check_eccentricity
-    from rig_nodes.model.modal import RAD_S_PER_RPM
+    from rig_nodes.units import RAD_S_PER_RPM
     from rig_nodes.model.unbalance import default_unbalances, unbalance_response
     lo, hi = rpm("--lp-min", args.lp_min), rpm("--lp-max", args.lp_max, low=1.0)
     if hi <= lo:

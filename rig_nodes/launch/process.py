@@ -170,7 +170,7 @@ class ManagedProcess:
             # Still importing (not in the graph yet): Python would turn SIGINT into a
             # KeyboardInterrupt traceback from inside some import. SIGTERM ends such a
             # process silently, and one that already installed its handlers (rclpy's,
-            # bag_ros.StopSignal) stops on it as cleanly as on SIGINT.
+            # runtime.StopSignal) stops on it as cleanly as on SIGINT.
             self.send(signal.SIGTERM)
         elif last is None:
             self.send(signal.SIGINT)

@@ -21,7 +21,7 @@ from rig_nodes.errors import RigError
 from rig_nodes.model.campbell import campbell
 from rig_nodes.model.config import RotorConfig, write_with_values
 from rig_nodes.model.lumped import build_lumped
-from rig_nodes.model.modal import RAD_S_PER_RPM
+from rig_nodes.units import RAD_S_PER_RPM
 from rig_nodes.model.plausibility import MAX_RPM, check_modes
 
 TABLE1_RPM = (3528.0, 4524.0)

@@ -17,12 +17,12 @@ import numpy as np
 
 from rig_nodes.model.characters import energy_shares, mode_character
 from rig_nodes.model.system import RotorSystem
+from rig_nodes.units import RAD_S_PER_RPM  # noqa: F401  (re-exported: callers import it from here)
 
 # Eigenvalues this close (relative) form a degenerate pair: at standstill, or for
 # modes the spin does not touch (Jeffcott translation), any mix of the forward
 # and backward circular modes is an eigenvector; we return the circular ones.
 DEGENERATE_RTOL = 1e-7
-RAD_S_PER_RPM = 2 * math.pi / 60
 
 
 @dataclass

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rig_nodes.model.config import RotorConfig, UnbalanceParams
-from rig_nodes.model.modal import RAD_S_PER_RPM
+from rig_nodes.units import RAD_S_PER_RPM
 from rig_nodes.model.system import RotorSystem
 
 ORDERS = ("1xLP", "1xHP")

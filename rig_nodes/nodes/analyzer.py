@@ -41,105 +41,69 @@ from __future__ import annotations
 import math
 import sys
 import time
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from typing import Any
 
-from rig_nodes.ros_env import ensure_ros_environment
+import numpy as np
+from rclpy.duration import Duration
+from rig_interfaces.msg import OrderTrack, OrderTrackArray, SampleBlock
 
-ensure_ros_environment()
+from rig_nodes import contract
+from rig_nodes.analysis import StreamingOrderTracker
+from rig_nodes.analysis.block_pairing import BlockPair, BlockPairer, Loss
+from rig_nodes.analysis.orders import Order, shafts_of
+from rig_nodes.analysis.result import OrderTrackResult
+from rig_nodes.errors import RigError
+from rig_nodes.msgs import OrderTrackArrayEncoder, decode_sample_block, stamp_fields
+from rig_nodes.nodes import runtime
+from rig_nodes.nodes.readiness import Readiness
+from rig_nodes.parameters import ANALYZER
+from rig_nodes.units import HZ_PER_RPM
 
-import numpy as np  # noqa: E402
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
-from rclpy.duration import Duration  # noqa: E402
-from rclpy.node import Node  # noqa: E402
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
-from rig_interfaces.msg import OrderTrack, OrderTrackArray, SampleBlock  # noqa: E402
-
-from rig_nodes import validation as v  # noqa: E402
-from rig_nodes.analysis import StreamingOrderTracker, parse_orders  # noqa: E402
-from rig_nodes.analysis.block_pairing import BlockPair, BlockPairer, Loss  # noqa: E402
-from rig_nodes.analysis.orders import shafts_of  # noqa: E402
-from rig_nodes.analysis.result import OrderTrackResult  # noqa: E402
-from rig_nodes.errors import RigError  # noqa: E402
-from rig_nodes.msgs import OrderTrackArrayEncoder, decode_sample_block, stamp_fields  # noqa: E402
-from rig_nodes.nodes import bag_ros  # noqa: E402
-from rig_nodes.nodes.readiness import Readiness  # noqa: E402
-
-NODE_NAME = "analyzer"
-DEFAULT_NAMESPACE = "rig"
-TOPICS = {"probes": "probes", "shaft": "shaft_block"}
+NODE_NAME = contract.ANALYZER
+#: The block pairer's kinds -> the topics they come on.
+TOPICS = {"probes": contract.PROBES, "shaft": contract.SHAFT_BLOCK}
 DRAIN_LIMIT = 256          # messages taken per callback before timers and the loop run
 FINAL_ACK_S = 2.0          # at a stop: how long the last estimates may take to be acknowledged
 WARN_HOLD_S = 10.0         # diagnostics stay WARN this long (wall) after a loss or reject
-# name: (default, meaning); validated in `parse_params`
-PARAMS = {
-    "orders": (["1xLP", "1xHP", "2xLP", "2xHP"], "orders to track"),
-    "bandwidth_hz": (0.0, "tracking bandwidth, Hz; 0 = automatic from sweep_rate_rpm_per_s"),
-    "sweep_rate_rpm_per_s": (150.0, "fastest shaft ramp expected, r/min/s (automatic "
-                                    "bandwidth: sqrt of the top order's sweep rate)"),
-    "lag_s": (-1.0, "look-ahead of the estimates, s; -1 = one settling time 1/B, 0 = causal"),
-    "output_rate_hz": (10.0, "estimates per second of data time (one message each)"),
-    "max_shaft_rpm": (12000.0, "highest shaft speed to track; orders above are LOW_SNR"),
-    "low_snr_phase_deg": (5.0, "LOW_SNR when the phase 1-sigma exceeds this, deg"),
-    "idle_flush_s": (2.0, "publish the held-back estimates after this long without data, s"),
-    "diagnostics_period_s": (1.0, "period of the /diagnostics report (wall clock), s"),
-    "queue_depth": (1000, "subscription depth, blocks"),
-}
+#: Parameters of the tracker: a change starts a fresh tracker with the next block.
+TRACKER_PARAMETERS = ("bandwidth_hz", "sweep_rate_rpm_per_s", "lag_s", "output_rate_hz",
+                      "max_shaft_rpm", "low_snr_phase_deg")
 
 
 @dataclass(frozen=True)
 class AnalyzerParams:
-    orders: tuple
-    bandwidth_hz: float | None
+    orders: tuple[Order, ...]
+    bandwidth_hz: float           # 0 = automatic
     sweep_rate_rpm_per_s: float
-    lag_s: float | None
+    lag_s: float                  # -1 = one settling time
     output_rate_hz: float
     max_shaft_rpm: float
     low_snr_phase_deg: float
     idle_flush_s: float
     diagnostics_period_s: float
     queue_depth: int
+    peers: tuple[str, ...]
 
     @property
     def sweep_rate_hz_per_s(self) -> float:
         """Sweep rate of the highest tracked order line, Hz/s."""
         top = max(o.harmonic for o in self.orders)
-        return top * self.sweep_rate_rpm_per_s / 60.0
+        return top * self.sweep_rate_rpm_per_s * HZ_PER_RPM
 
 
-def parse_params(raw: dict) -> AnalyzerParams:
-    """Validated node parameters; a bad one raises RigError naming it. Every one has an
-    upper bound as well: a value beyond what a shaft, a filter or an operator can use is
-    a typo, not a wish (1e300 would otherwise be taken)."""
-    orders = parse_orders(raw["orders"], "orders")
-    bandwidth = v.number("bandwidth_hz", raw["bandwidth_hz"], low=0.0, high=100.0, unit="Hz")
-    lag = v.number("lag_s", raw["lag_s"], low=-1.0, high=60.0, unit="s")
-    if lag < 0 and lag != -1:
-        raise v.fail("lag_s", lag, "must be >= 0 s, or -1 for one settling time")
-    return AnalyzerParams(
-        orders=orders, bandwidth_hz=bandwidth or None,
-        sweep_rate_rpm_per_s=v.number("sweep_rate_rpm_per_s", raw["sweep_rate_rpm_per_s"],
-                                      low=0.0, high=1e5, unit="r/min/s"),
-        lag_s=None if lag == -1 else lag,
-        output_rate_hz=v.number("output_rate_hz", raw["output_rate_hz"], low=0.0,
-                                low_open=True, high=1000.0, unit="Hz"),
-        max_shaft_rpm=v.number("max_shaft_rpm", raw["max_shaft_rpm"], low=0.0, low_open=True,
-                               high=100000.0, unit="r/min"),
-        low_snr_phase_deg=v.number("low_snr_phase_deg", raw["low_snr_phase_deg"], low=0.0,
-                                   high=90.0, low_open=True, unit="deg"),
-        idle_flush_s=v.number("idle_flush_s", raw["idle_flush_s"], low=0.0, low_open=True,
-                              high=3600.0, unit="s"),
-        diagnostics_period_s=v.number("diagnostics_period_s", raw["diagnostics_period_s"],
-                                      low=0.01, high=3600.0, unit="s"),
-        queue_depth=v.number("queue_depth", raw["queue_depth"], low=1, high=100000,
-                             integer=True))
+def parse_params(raw: Mapping[str, Any]) -> AnalyzerParams:
+    """Validated node parameters (rig_nodes.parameters.ANALYZER); a bad one raises
+    RigError naming it."""
+    return AnalyzerParams(**ANALYZER.validate(raw))
 
 
-class Analyzer(Node):
-    def __init__(self, **kwargs):
-        kwargs.setdefault("namespace", DEFAULT_NAMESPACE)
-        super().__init__(NODE_NAME, **kwargs)
-        self.p = parse_params({k: bag_ros.declare(self, k, d) for k, (d, _) in PARAMS.items()})
-        self.shafts = shafts_of(self.p.orders)
+class Analyzer(runtime.RigNode):
+    def __init__(self, **kwargs: Any):
+        super().__init__(ANALYZER, NODE_NAME, **kwargs)
+        self.params = AnalyzerParams(**self.values)
+        self.shafts = shafts_of(self.params.orders)
         self.pairer = BlockPairer()
         self.tracker: StreamingOrderTracker | None = None
         self.encoder: OrderTrackArrayEncoder | None = None
@@ -157,28 +121,37 @@ class Analyzer(Node):
         self._diag_wall = time.monotonic()
         self._report_soon = False
         self._unpaired = 0
-        qos = QoSProfile(depth=self.p.queue_depth, reliability=ReliabilityPolicy.RELIABLE,
-                         history=HistoryPolicy.KEEP_LAST)
+        qos = runtime.ros_qos(contract.topic(contract.ORDER_TRACKS).qos,
+                              depth=self.params.queue_depth)
         # Deep enough for the burst of a batch run (each message is ~3 kB).
-        self.tracks_pub = self.create_publisher(OrderTrackArray, "order_tracks", qos)
-        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.tracks_pub = self.create_publisher(OrderTrackArray, contract.ORDER_TRACKS, qos)
         self.topic_names = {k: self.resolve_topic_name(t) for k, t in TOPICS.items()}
         self.subs = {}
         for kind, topic in TOPICS.items():
             self._subscribe(kind, topic, qos)
         # Wired up (rig_nodes/nodes/readiness.py) when the simulator's blocks come in and
         # the recorder and the bridge take the tracks; the simulator starts only then.
-        self.readiness = Readiness(self, bag_ros.declare(self, "peers", ""), {
-            self.resolve_topic_name("order_tracks"): self.tracks_pub,
+        self.readiness = Readiness(self, self.params.peers, {
+            self.resolve_topic_name(contract.ORDER_TRACKS): self.tracks_pub,
             **{self.resolve_topic_name(t): self.subs[k] for k, t in TOPICS.items()}})
         self.readiness.announce_when_matched()
         self.get_logger().info(
-            f"ready: tracking {', '.join(o.name for o in self.p.orders)} from "
-            f"{self.resolve_topic_name('probes')} + {self.resolve_topic_name('shaft_block')}, "
-            f"{self.p.output_rate_hz:g} estimates/s on {self.resolve_topic_name('order_tracks')}")
+            f"ready: tracking {', '.join(o.name for o in self.params.orders)} from "
+            f"{self.resolve_topic_name(contract.PROBES)} + "
+            f"{self.resolve_topic_name(contract.SHAFT_BLOCK)}, {self.params.output_rate_hz:g} "
+            f"estimates/s on {self.resolve_topic_name(contract.ORDER_TRACKS)}")
+
+    def apply_parameters(self, changed: Mapping[str, Any]) -> None:
+        """The tracker's parameters: what the lag holds is published, and the next block
+        starts a fresh tracker with them (its first settling time flagged SETTLING); the
+        flush and diagnostics periods at once."""
+        self.params = replace(self.params, **changed)
+        if any(name in changed for name in TRACKER_PARAMETERS) and self.tracker is not None:
+            self._end_run()
+            self.tracker = self.layout = None
 
     # -- input ---------------------------------------------------------------------------
-    def _subscribe(self, kind: str, topic: str, qos: QoSProfile) -> None:
+    def _subscribe(self, kind: str, topic: str, qos: Any) -> None:
         def on_message(raw: bytes) -> None:
             self._on_block(kind, raw)
             self._drain()
@@ -265,11 +238,11 @@ class Analyzer(Node):
 
     def _new_tracker(self, layout: tuple) -> None:
         names, unit, period = layout
-        p = self.p
+        p = self.params
         self.tracker = StreamingOrderTracker(
-            names, 1.0 / period, p.orders, p.bandwidth_hz, p.lag_s, unit=unit,
-            output_rate_hz=p.output_rate_hz,
-            max_order_hz=max(o.harmonic for o in p.orders) * p.max_shaft_rpm / 60.0,
+            names, 1.0 / period, p.orders, p.bandwidth_hz or None,
+            None if p.lag_s == -1 else p.lag_s, unit=unit, output_rate_hz=p.output_rate_hz,
+            max_order_hz=max(o.harmonic for o in p.orders) * p.max_shaft_rpm * HZ_PER_RPM,
             sweep_rate_hz_per_s=p.sweep_rate_hz_per_s, low_snr_phase_deg=p.low_snr_phase_deg)
         self.encoder = OrderTrackArrayEncoder(self.get_name(), [o.name for o in p.orders],
                                               names, unit)
@@ -340,9 +313,9 @@ class Analyzer(Node):
     def housekeeping(self) -> None:
         now = time.monotonic()
         if self.pending_output and self.last_data_wall is not None and \
-                now - self.last_data_wall > self.p.idle_flush_s:
+                now - self.last_data_wall > self.params.idle_flush_s:
             self._end_run()
-        period = self.p.diagnostics_period_s
+        period = self.params.diagnostics_period_s
         if now - self._diag_wall >= period or (self._report_soon and
                                                 now - self._diag_wall >= 0.1):
             self.diagnostics(now)
@@ -353,11 +326,11 @@ class Analyzer(Node):
         recent = [text for text, at in self.problems.values() if now - at < WARN_HOLD_S]
         t = self.tracker
         if recent:
-            level, message = DiagnosticStatus.WARN, "; ".join(recent)
+            level, message = runtime.WARN, "; ".join(recent)
         elif t is None:
-            level, message = DiagnosticStatus.OK, "waiting for probe and shaft blocks"
+            level, message = runtime.OK, "waiting for probe and shaft blocks"
         else:
-            level = DiagnosticStatus.OK
+            level = runtime.OK
             message = (f"tracking {len(t.channel_names)} channels x {len(t.orders)} orders, "
                        f"bandwidth {t.bandwidth_hz:.3g} Hz, lag {t.lag_s:.3g} s")
         values = {**{k.replace(" ", "_"): str(n) for k, n in self.counts.items()},
@@ -370,13 +343,7 @@ class Analyzer(Node):
                   "bandwidth_hz": f"{t.bandwidth_hz:.6g}" if t else "",
                   "lag_s": f"{t.lag_s:.6g}" if t else "",
                   "max_latency_s": f"{t.max_latency_s:.6g}" if t else ""}
-        status = DiagnosticStatus(
-            level=level, name=f"{self.get_namespace().rstrip('/')}/{self.get_name()}",
-            hardware_id="virtual_rig", message=message,
-            values=[KeyValue(key=k, value=val) for k, val in values.items()])
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp.sec, msg.header.stamp.nanosec = _stamp(self.data_time)
-        self.diag_pub.publish(msg)
+        self.publish_diagnostics(level, message, values, stamp=_stamp(self.data_time))
 
 
 def _stamp(t: float) -> tuple[int, int]:
@@ -390,7 +357,7 @@ def main(argv: list[str] | None = None) -> int:
         # Blocks already delivered are part of the run: track them, publish what the
         # lag holds back, and let the recorder (stopped after this node) take it all.
         for _ in range(10):               # bounded: a producer still running must not hold us
-            if not node._drain(limit=node.p.queue_depth):
+            if not node._drain(limit=node.params.queue_depth):
                 break
         node._end_run()
         node.diagnostics()
@@ -398,8 +365,8 @@ def main(argv: list[str] | None = None) -> int:
         node.get_logger().info(f"stopped by {why}: {node.counts['pairs']} blocks, "
                                f"{node.counts['estimates published']} estimates published")
         return 0
-    return bag_ros.spin_until_stopped(NODE_NAME, argv, Analyzer, finish,
-                                      tick=lambda node: node.housekeeping(), period=0.05)
+    return runtime.run(NODE_NAME, argv, Analyzer, finish=finish,
+                       tick=lambda node: node.housekeeping(), period=0.05)
 
 
 if __name__ == "__main__":

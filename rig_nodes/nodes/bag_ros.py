@@ -1,4 +1,4 @@
-"""ROS glue shared by the recorder and the player: types, QoS, parameters, signals.
+"""ROS glue shared by the recorder and the player: message types, QoS, topic names.
 
 Everything bag-related that needs rclpy lives here so that `rig_nodes.bag`
 stays free of ROS and the two nodes stay thin.
@@ -91,16 +91,6 @@ def type_hash_text(type_hash: Any) -> str:
     return f"RIHS{getattr(type_hash, 'version', 1):02d}_{bytes(value).hex()}"
 
 
-def declare(node: Node, name: str, default: Any) -> Any:
-    """Declare a dynamically typed parameter and return its value.
-
-    Dynamic typing lets ``-p rate:=2`` mean 2.0; the caller validates the
-    value and reports a bad one by parameter name (rig_nodes.validation).
-    """
-    descriptor = ParameterDescriptor(dynamic_typing=True)
-    return node.declare_parameter(name, default, descriptor).value
-
-
 def string_list(where: str, value: Any) -> tuple[str, ...]:
     """A string-array parameter; unset or ``[]`` -> empty."""
     if value is None:
@@ -145,72 +135,6 @@ def ros_arguments(program: str, params: dict[str, Any]) -> list[str]:
     for name, value in params.items():
         argv += ["-p", f"{name}:={yaml_value(value)}"]
     return argv
-
-
-class StopSignal:
-    """SIGINT/SIGTERM set a flag instead of raising, so nodes close files and exit 0."""
-
-    def __init__(self, on_stop: Callable[[], None] | None = None):
-        self._event = threading.Event()
-        self._on_stop = on_stop
-        self.received: str | None = None
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(sig, self._handle)
-
-    def _handle(self, signum, _frame) -> None:
-        self.received = signal.Signals(signum).name
-        self._event.set()
-        if self._on_stop:
-            self._on_stop()
-
-    def is_set(self) -> bool:
-        return self._event.is_set()
-
-    def wait(self, timeout: float) -> bool:
-        return self._event.wait(timeout)
-
-
-def init(argv: list[str] | None, program: str = "rig") -> bool:
-    """rclpy.init without rclpy's signal handlers (StopSignal handles them); False after
-    one error line when rcl refuses the arguments (`rig_nodes.nodes.startup`)."""
-    from rclpy.signals import SignalHandlerOptions
-
-    from rig_nodes.nodes import startup
-    return startup.init(program, argv, signal_handler_options=SignalHandlerOptions.NO)
-
-
-def spin_until_stopped(program: str, argv: list[str] | None, make_node: Callable,
-                       finish: Callable, *, tick: Callable | None = None,
-                       period: float = 0.1) -> int:
-    """The main loop the rig's data nodes share: spin until SIGINT/SIGTERM, then
-    ``finish(node, signal_name)`` (closing files, publishing what is held back)
-    returns the exit status. Bad arguments or parameters (rcl's refusal, a RigError
-    while making the node): one line on stderr, exit 2."""
-    from rclpy.executors import SingleThreadedExecutor
-
-    from rig_nodes.nodes import startup
-    if not init(sys.argv if argv is None else argv, program):
-        return 2
-    stop = StopSignal()
-    node = None
-    try:
-        node = startup.make_node(program, make_node)
-        if node is None:
-            return 2
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        while not stop.is_set():
-            executor.spin_once(timeout_sec=period)
-            if tick is not None:
-                tick(node)
-        return finish(node, stop.received)
-    except RigError as exc:
-        print(f"{program}: error: {exc}", file=sys.stderr, flush=True)
-        return 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
 
 
 def _key(member) -> str:

@@ -46,118 +46,76 @@ from __future__ import annotations
 import signal
 import sys
 import time
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
-import rclpy
 from rclpy.duration import Duration
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
+from rig_nodes import contract
 from rig_nodes.bag import BagDamage, BagReader, adapt_offer_to_recorded
 from rig_nodes.errors import RigError
-from rig_nodes.nodes import bag_ros
-from rig_nodes.ros_env import ensure_ros_environment
-from rig_nodes.validation import non_negative, number
+from rig_nodes.nodes import bag_ros, runtime
+from rig_nodes.parameters import PLAYER
 
 NODE_NAME = "rig_player"
-CLOCK_TOPIC = "/clock"
-CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
+CLOCK_TOPIC = contract.CLOCK
 #: Longest sleep between checks for a stop signal, s.
 MAX_SLEEP = 0.05
-#: Longest wait (delay, wait_timeout) accepted, s: more is a typo, not a plan.
-MAX_WAIT_S = 3600.0
 
 
 @dataclass(frozen=True)
 class PlayerConfig:
     bag: Path
-    rate: float = 1.0
-    loop: bool = False
-    topics: tuple[str, ...] = ()
-    start: float = 0.0
-    clock: bool = False
-    clock_rate: float = 100.0
-    queue_depth: int = 1000
-    wait_for_subscribers: int = 0
-    wait_timeout: float = 10.0
-    delay: float = 0.0
+    rate: float
+    loop: bool
+    topics: tuple[str, ...]
+    start: float
+    clock: bool
+    clock_rate: float
+    queue_depth: int
+    wait_for_subscribers: int
+    wait_timeout: float
+    delay: float
 
 
-def parse_config(values: dict, option: Callable[[str], str] = str) -> PlayerConfig:
-    """Validated parameters; a bad one raises ConfigError naming it as ``option(name)``
-    (``rig replay`` names its command-line options)."""
-    bag = values.get("bag") or ""
-    if not isinstance(bag, str) or not bag:
-        raise RigError(f"{option('bag')} = {bag!r}: required, the bag directory or .mcap "
-                       f"file to play")
-    flags = {}
-    for name in ("loop", "clock"):
-        flag = values.get(name, False)
-        if not isinstance(flag, bool):
-            raise RigError(f"{option(name)} = {flag!r}: must be true or false")
-        flags[name] = flag
-    return PlayerConfig(
-        bag=Path(bag).expanduser(),
-        rate=number(option("rate"), values.get("rate", 1.0), low=0.0, low_open=True,
-                    high=1000.0),
-        topics=bag_ros.topic_names(option("topics"), values.get("topics")),
-        start=non_negative(option("start"), values.get("start", 0.0), "s"),
-        clock_rate=number(option("clock_rate"), values.get("clock_rate", 100.0), low=0.0,
-                          low_open=True, high=10_000.0, unit="Hz"),
-        queue_depth=number(option("queue_depth"), values.get("queue_depth", 1000), low=1,
-                           high=1_000_000, integer=True),
-        wait_for_subscribers=number(option("wait_for_subscribers"),
-                                    values.get("wait_for_subscribers", 0), low=0, high=1000,
-                                    integer=True),
-        wait_timeout=number(option("wait_timeout"), values.get("wait_timeout", 10.0), low=0.0,
-                            low_open=True, high=MAX_WAIT_S, unit="s"),
-        delay=number(option("delay"), values.get("delay", 0.0), low=0.0, high=MAX_WAIT_S,
-                     unit="s"),
-        **flags)
+def parse_config(values: Mapping[str, Any], option: Callable[[str], str] = str
+                 ) -> PlayerConfig:
+    """Validated parameters (rig_nodes.parameters.PLAYER); a bad one raises ConfigError
+    naming it as ``option(name)`` (``rig replay`` names its command-line options)."""
+    p = PLAYER.validate(values, option)
+    if not p["bag"]:
+        raise RigError(f"{option('bag')} = {p['bag']!r}: required, the bag directory or "
+                       f".mcap file to play")
+    return PlayerConfig(**{**p, "bag": Path(p["bag"]).expanduser(),
+                           "topics": p["topics"] or ()})
 
 
 def main(argv: list[str] | None = None, *, program: str = NODE_NAME,
          option: Callable[[str], str] = str, exit_by_signal: bool = False) -> int:
     """Play the bag (once, or until stopped with loop); 0 on success (``exit_by_signal``:
     128 + the number of the signal that stopped it), 2 on bad input."""
-    ensure_ros_environment()
-    if not bag_ros.init(sys.argv if argv is None else argv, program):
-        return 2
-    stop = bag_ros.StopSignal()
-    node = None
-    try:
-        node = Player(stop, option)
-        node.play()
-        if exit_by_signal and stop.received:
-            return 128 + signal.Signals[stop.received].value
+    def loop(node: Player) -> int:
+        try:
+            node.play()
+        finally:
+            node.close(wait_for_acks=not node.stop.is_set())
+        if exit_by_signal and node.stop.received:
+            return 128 + signal.Signals[node.stop.received].value
         return 0
-    except RigError as exc:
-        print(f"{program}: error: {exc}", file=sys.stderr, flush=True)
-        return 2
-    finally:
-        if node is not None:
-            node.close(wait_for_acks=not stop.is_set())
-            node.destroy_node()
-        rclpy.try_shutdown()
+    return runtime.run(program, argv, lambda: Player(option), loop=loop)
 
 
-class Player(Node):
+class Player(runtime.RigNode):
     """Thin: bytes from `rig_nodes.bag.BagReader` to raw publishers, on schedule."""
 
-    def __init__(self, stop: bag_ros.StopSignal, option: Callable[[str], str] = str):
-        super().__init__(NODE_NAME)
-        self._stop = stop
+    def __init__(self, option: Callable[[str], str] = str):
+        super().__init__(PLAYER, NODE_NAME, namespace=None, option=option)
         self._option = option
-        defaults = PlayerConfig(Path())
-        values = {name: bag_ros.declare(self, name, default) for name, default in (
-            ("bag", ""), ("rate", defaults.rate), ("loop", defaults.loop), ("topics", None),
-            ("start", defaults.start), ("clock", defaults.clock),
-            ("clock_rate", defaults.clock_rate), ("queue_depth", defaults.queue_depth),
-            ("wait_for_subscribers", defaults.wait_for_subscribers),
-            ("wait_timeout", defaults.wait_timeout), ("delay", defaults.delay))}
-        self.config = parse_config(values, option)
+        self.config = parse_config(self.values, option)
+        self._stop = self.stop
         self._publishers_by_topic: dict = {}
         self.reader = BagReader(self.config.bag, on_damage=self._warn_damage)
         try:
@@ -179,6 +137,11 @@ class Player(Node):
             f"{self.config.bag} ({self._duration_s():.3f} s of bag time, from "
             f"{self.config.start:g} s, rate {self.config.rate:g}"
             f"{', looping' if self.config.loop else ''})")
+
+    def apply_parameters(self, changed: Mapping[str, Any]) -> None:
+        """The rate takes effect at once: the bag position reached is kept, what follows
+        plays at the new rate."""
+        self.config = replace(self.config, **changed)
 
     def _warn_damage(self, damage: BagDamage) -> None:
         self.get_logger().warning(f"damaged bag, playing what is readable: {damage}")
@@ -254,15 +217,21 @@ class Player(Node):
                 break
 
     def _play_once(self, first_ns: int) -> None:
-        """One pass; message at log time t goes out at wall t0 + (t - first)/rate."""
+        """One pass; message at log time t goes out at wall t0 + (t - first)/rate. A new
+        rate (live parameter) moves t0 so that the bag time reached stays where it is."""
         rate = self.config.rate
         t0 = time.monotonic()
         clock_period = 1.0 / self.config.clock_rate
         next_tick = t0
         for message in self.reader.messages(self._publishers_by_topic, start_ns=first_ns):
-            due = t0 + (message.log_time_ns - first_ns) / 1e9 / rate
             while True:  # sleep until due, ticking /clock and watching for a stop
                 now = time.monotonic()
+                if self.config.rate != rate:
+                    reached = (now - t0) * rate
+                    rate = self.config.rate
+                    t0 = now - reached / rate
+                    next_tick = now
+                due = t0 + (message.log_time_ns - first_ns) / 1e9 / rate
                 if self._clock_publisher is not None and next_tick <= min(now, due):
                     self._publish_clock(first_ns + int((next_tick - t0) * rate * 1e9))
                     next_tick += clock_period

@@ -50,13 +50,14 @@ REPORT_PERIOD_S = 10.0
 class Readiness:
     """Tracks one node's endpoints against its peers; announces once when all match."""
 
-    def __init__(self, node: Node, peers_text: str, endpoints: Mapping[str, object]):
-        """``peers_text``: the node's `peers` parameter (the launch's rig nodes, "" when
-        the node runs alone); ``endpoints``: topic name (absolute) -> this node's rclpy
+    def __init__(self, node: Node, peers: str | tuple[str, ...],
+                 endpoints: Mapping[str, object]):
+        """``peers``: the node's checked `peers` parameter (the launch's rig nodes, ()
+        when the node runs alone; its text is parsed); ``endpoints``: topic name (absolute) -> this node's rclpy
         publisher or subscription on it (read at each check: a node that creates its
         endpoints as it goes, such as the recorder, passes the dict it fills)."""
         self.node = node
-        self.peers = parse_peers(peers_text)
+        self.peers = peers if isinstance(peers, tuple) else parse_peers(peers)
         self.expected = endpoints_of(node.get_name(), self.peers)
         self._handles = endpoints
         self._pub = node.create_publisher(String, READY_TOPIC, READY_QOS)

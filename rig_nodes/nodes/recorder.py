@@ -66,70 +66,53 @@ import signal
 import struct
 import sys
 import time
-from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rclpy.node import Node
-
+from rig_nodes import contract
 from rig_nodes.bag import (BagWriter, MessageDefinition, QosProfile, WriterOptions,
                            adapt_request_to_offers, load_definition, timestamped_bag_path)
-from rig_nodes.bag.writer import COMPRESSIONS
-from rig_nodes.contract import WIRING
 from rig_nodes.errors import RigError
-from rig_nodes.nodes import bag_ros
+from rig_nodes.nodes import bag_ros, runtime
 from rig_nodes.nodes.readiness import Readiness
+from rig_nodes.parameters import RECORDER
 from rig_nodes.paths import BAGS_DIR
-from rig_nodes.ros_env import ensure_ros_environment
-from rig_nodes.validation import choice, number
 
 DRAIN_LIMIT = 256   # per subscription and wake-up; then let timers (flush, diagnostics) run
 #: Sim time: a message is stored in send order this long after it was received, s.
 SIM_TIME_WINDOW_S = 0.25
 NODE_NAME = "rig_recorder"
-CLOCK_TOPIC = "/clock"
+CLOCK_TOPIC = contract.CLOCK
 #: What the publishers of the rig's topics (rig_nodes.contract.WIRING) offer: every
 #: one of them is reliable and volatile (simulator DATA_QOS and /clock, analyzer,
 #: speed node); the request is adapted from it (adapt_request_to_offers).
-RIG_OFFER = QosProfile(history="keep_last", depth=10, reliability="reliable",
-                       durability="volatile")
+RIG_OFFER = QosProfile(history="keep_last", depth=contract.RELIABLE_QOS.depth,
+                       reliability=contract.RELIABLE_QOS.reliability,
+                       durability=contract.RELIABLE_QOS.durability)
 
 
 @dataclass(frozen=True)
 class RecorderConfig:
     output: Path
     topics: tuple[str, ...]
-    compression: str = "none"
-    chunk_interval: float = 0.5
-    fsync_interval: float = 1.0
-    discovery_period: float = 0.5
-    diagnostics_period: float = 1.0
-    queue_depth: int = 1000
+    compression: str
+    chunk_interval: float
+    fsync_interval: float
+    discovery_period: float
+    diagnostics_period: float
+    queue_depth: int
+    peers: tuple[str, ...]
 
 
-def parse_config(values: dict, option: Callable[[str], str] = str) -> RecorderConfig:
-    """Validated parameters; a bad one raises ConfigError naming it (as ``option(name)``:
-    ``rig record`` names its command-line options)."""
-    output = values.get("output") or ""
-    if not isinstance(output, str):
-        raise RigError(f"{option('output')} = {output!r}: must be a directory path (string)")
-    return RecorderConfig(
-        output=Path(output).expanduser() if output else timestamped_bag_path(BAGS_DIR),
-        topics=bag_ros.topic_names(option("topics"), values.get("topics")),
-        compression=choice(option("compression"), values.get("compression", "none"),
-                           COMPRESSIONS),
-        # Upper bounds: what a kill -9 may lose, how stale discovery and health may get.
-        chunk_interval=number("chunk_interval", values.get("chunk_interval", 0.5), low=0.0,
-                              low_open=True, high=60.0, unit="s"),
-        fsync_interval=number("fsync_interval", values.get("fsync_interval", 1.0), low=0.0,
-                              high=60.0, unit="s"),
-        discovery_period=number("discovery_period", values.get("discovery_period", 0.5),
-                                low=0.01, high=60.0, unit="s"),
-        diagnostics_period=number("diagnostics_period", values.get("diagnostics_period", 1.0),
-                                  low=0.01, high=3600.0, unit="s"),
-        queue_depth=number("queue_depth", values.get("queue_depth", 1000), low=1,
-                           high=1_000_000, integer=True))
+def parse_config(values: Mapping[str, Any], option: Callable[[str], str] = str
+                 ) -> RecorderConfig:
+    """Validated parameters (rig_nodes.parameters.RECORDER); a bad one raises ConfigError
+    naming it (as ``option(name)``: ``rig record`` names its command-line options)."""
+    p = RECORDER.validate(values, option)
+    return RecorderConfig(**{**p, "output": Path(p["output"]).expanduser() if p["output"]
+                             else timestamped_bag_path(BAGS_DIR), "topics": p["topics"] or ()})
 
 
 def main(argv: list[str] | None = None, *, program: str = NODE_NAME,
@@ -137,14 +120,12 @@ def main(argv: list[str] | None = None, *, program: str = NODE_NAME,
     """Run until SIGINT/SIGTERM; 0 = bag closed whole (``exit_by_signal``: 128 + the
     signal's number instead, as a shell command reports it), 1 = data lost, 2 = bad
     setup (bad parameter or unusable output folder: nothing was recorded)."""
-    ensure_ros_environment()
-
     def finish(node: Recorder, why: str | None) -> int:
         status = node.close(f"stopped by {why}")
         if exit_by_signal and status == 0 and why:
             return 128 + signal.Signals[why].value
         return status
-    return bag_ros.spin_until_stopped(program, argv, lambda: Recorder(option), finish)
+    return runtime.run(program, argv, lambda: Recorder(option), finish=finish)
 
 
 def clock_ns(data: bytes) -> int | None:
@@ -182,20 +163,12 @@ class _Recorded:
     warned: set[str] = field(default_factory=set)
 
 
-class Recorder(Node):
+class Recorder(runtime.RigNode):
     """Thin: subscriptions and receive-order merging here, bytes to `BagWriter`."""
 
     def __init__(self, option: Callable[[str], str] = str):
-        super().__init__(NODE_NAME)
-        defaults = RecorderConfig(Path(), ())
-        values = {name: bag_ros.declare(self, name, default) for name, default in (
-            ("output", ""), ("topics", None), ("compression", defaults.compression),
-            ("chunk_interval", defaults.chunk_interval),
-            ("fsync_interval", defaults.fsync_interval),
-            ("discovery_period", defaults.discovery_period),
-            ("diagnostics_period", defaults.diagnostics_period),
-            ("queue_depth", defaults.queue_depth))}
-        self.config = parse_config(values, option)
+        super().__init__(RECORDER, NODE_NAME, namespace=None, option=option)
+        self.config = parse_config(self.values, option)
         self.sim_time = bool(self.get_parameter("use_sim_time").value)
         self.writer = BagWriter(self.config.output, WriterOptions(
             compression=self.config.compression, chunk_interval=self.config.chunk_interval,
@@ -209,22 +182,30 @@ class Recorder(Node):
         self._sim_ns = 0                     # sim time: the last /clock stored
         self._lost = 0
         self._last_report = (time.monotonic(), 0)
-        self._diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         which = ", ".join(self.config.topics) if self.config.topics else "all topics"
         self.get_logger().info(f"recording {which} to {self.config.output}")
         self._subscribe_known_topics()
-        self.create_timer(self.config.discovery_period, self._discover)
-        self.create_timer(self.config.diagnostics_period, self._report)
+        self._discovery_timer = self.create_timer(self.config.discovery_period, self._discover)
+        self._report_timer = self.create_timer(self.config.diagnostics_period, self._report)
         # Chunks of quiet topics must reach the disk on time too, and messages held back
         # at a horizon must not wait for the next message.
         self.create_timer(min(0.1, self.config.chunk_interval / 2), self._on_timer)
         self.get_logger().info(self._ready_line())
         # In a rig launch: announce on /rig/ready once matched with the publishers among
         # its peers (rig_nodes.nodes.readiness); the simulator waits for that.
-        self.readiness = Readiness(self, bag_ros.declare(self, "peers", ""),
-                                   self.subscriptions_by_topic)
+        self.readiness = Readiness(self, self.config.peers, self.subscriptions_by_topic)
         self.readiness.announce_when_matched()
         self._discover()
+
+    def apply_parameters(self, changed: Mapping[str, Any]) -> None:
+        """The discovery and diagnostics periods take effect at once."""
+        if "discovery_period" in changed:
+            self._discovery_timer = self.replace_timer(
+                self._discovery_timer, changed["discovery_period"], self._discover)
+        if "diagnostics_period" in changed:
+            self._report_timer = self.replace_timer(
+                self._report_timer, changed["diagnostics_period"], self._report)
+        self.config = replace(self.config, **changed)
 
     # -- readiness ----------------------------------------------------------------------
 
@@ -252,12 +233,12 @@ class Recorder(Node):
 
     def _subscribe_known_topics(self) -> None:
         wanted = set(self.config.topics)
-        for topic in WIRING:
+        for topic in contract.WIRING:
             if not wanted or topic.name in wanted:
                 self._subscribe(topic.name, topic.type, (RIG_OFFER,))
         if self.sim_time and CLOCK_TOPIC not in self._subs:
             # Not recorded, but the sim time of every message comes from it.
-            clock = next(t for t in WIRING if t.name == CLOCK_TOPIC)
+            clock = contract.topic(CLOCK_TOPIC)
             self._subscribe(CLOCK_TOPIC, clock.type, (RIG_OFFER,), record=False)
 
     def _discover(self) -> None:
@@ -456,14 +437,9 @@ class Recorder(Node):
                   **{f"publishers {topic}": str(n)
                      for topic, n in self.publisher_counts().items()}}
         recorded = sum(1 for rec in self._subs.values() if rec.record)
-        status = DiagnosticStatus(
-            level=DiagnosticStatus.ERROR if failed else DiagnosticStatus.OK,
-            name=f"{NODE_NAME}: recorder", hardware_id=self.get_fully_qualified_name(),
-            message=str(failed) if failed else f"recording {recorded} topics",
-            values=[KeyValue(key=k, value=v) for k, v in values.items()])
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self._diagnostics.publish(msg)
+        self.publish_diagnostics(runtime.ERROR if failed else runtime.OK,
+                                 str(failed) if failed else f"recording {recorded} topics",
+                                 values)
 
     def close(self, why: str) -> int:
         """Store what was received, close the bag whole; 0 when everything received

@@ -29,35 +29,35 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Mapping
+from dataclasses import replace
+from typing import Any
 
-from rig_nodes.ros_env import ensure_ros_environment
+from rclpy.qos import QoSProfile
 
-ensure_ros_environment()
+from rig_nodes import contract
+from rig_nodes.errors import RigError
+from rig_nodes.nodes import bag_ros, runtime
+from rig_nodes.nodes.readiness import Readiness
+from rig_nodes.parameters import RERUN_BRIDGE
+from rig_nodes.viz.blueprint import RigLayout, default_blueprint
+from rig_nodes.viz.bridge_config import parse_bridge_config
+from rig_nodes.viz.live import TOPICS, LiveBridgeCore
+from rig_nodes.viz.sink import RerunSink, open_recording
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
-from rclpy.node import Node  # noqa: E402
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
-
-from rig_nodes.errors import RigError  # noqa: E402
-from rig_nodes.nodes import bag_ros  # noqa: E402
-from rig_nodes.nodes.readiness import Readiness  # noqa: E402
-from rig_nodes.viz.blueprint import RigLayout, default_blueprint  # noqa: E402
-from rig_nodes.viz.bridge_config import PARAM_DEFAULTS, parse_bridge_config  # noqa: E402
-from rig_nodes.viz.live import TOPICS, LiveBridgeCore  # noqa: E402
-from rig_nodes.viz.sink import RerunSink, open_recording  # noqa: E402
-
-NODE_NAME = "rerun_bridge"
-DEFAULT_NAMESPACE = "rig"
+NODE_NAME = contract.RERUN_BRIDGE
 DRAIN_LIMIT = 256        # messages taken per wake-up before timers get a turn
+#: Best effort + keep-last: a slow bridge loses blocks, never holds the simulator.
+#: Reliable + keep-all (``reliable:=true``): DDS flow control makes a batch simulator
+#: wait for the bridge to take each block (keep-last would still overwrite unread blocks).
+LOSSY_QOS = contract.Qos(reliability="best_effort", history="keep_last")
+LOSSLESS_QOS = contract.Qos(reliability="reliable", history="keep_all")
 
 
-class RerunBridge(Node):
-    def __init__(self, **kwargs):
-        kwargs.setdefault("namespace", DEFAULT_NAMESPACE)
-        super().__init__(NODE_NAME, **kwargs)
-        values = {name: bag_ros.declare(self, name, default)
-                  for name, default in PARAM_DEFAULTS.items()}
-        self.config = c = parse_bridge_config(values)
+class RerunBridge(runtime.RigNode):
+    def __init__(self, **kwargs: Any):
+        super().__init__(RERUN_BRIDGE, NODE_NAME, **kwargs)
+        self.config = c = parse_bridge_config(self.values)
         system = self._model() if c.model_panels else None
         scene = None
         if system is not None:
@@ -71,28 +71,33 @@ class RerunBridge(Node):
         if scene is not None:
             self.sink.log_static(scene.items())
         self.core = LiveBridgeCore(self.sink, c.view, probes + forces)
-        # Best effort + keep-last: a slow bridge loses blocks, never holds the simulator.
-        # Reliable + keep-all: DDS flow control makes a batch simulator wait for the
-        # bridge to take each block (keep-last would still overwrite unread blocks).
-        qos = QoSProfile(depth=c.queue_depth, history=HistoryPolicy.KEEP_ALL,
-                         reliability=ReliabilityPolicy.RELIABLE) if c.reliable else \
-            QoSProfile(depth=c.queue_depth, history=HistoryPolicy.KEEP_LAST,
-                       reliability=ReliabilityPolicy.BEST_EFFORT)
+        qos = runtime.ros_qos(LOSSLESS_QOS if c.reliable else LOSSY_QOS, depth=c.queue_depth)
         self._rig_subscriptions = [self._subscribe(rel, type_name, qos)
-                               for rel, type_name in TOPICS.items()]
-        self._diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.readiness = Readiness(self, bag_ros.declare(self, "peers", ""), {
+                                   for rel, type_name in TOPICS.items()]
+        self.readiness = Readiness(self, c.peers, {
             self.resolve_topic_name(rel): sub
             for rel, sub in zip(TOPICS, self._rig_subscriptions)})
         self.readiness.announce_when_matched()
-        self.create_timer(c.flush_period_s, self._flush)
-        self.create_timer(c.diagnostics_period_s, self._report)
+        self._flush_timer = self.create_timer(c.flush_period_s, self._flush)
+        self._report_timer = self.create_timer(c.diagnostics_period_s, self._report)
         self._flush_ms = 0.0
         where = str(c.target.path) if c.target.mode == "save" else (c.target.uri or "viewer")
         self.where = where
         self.get_logger().info(
             f"ready: {c.target.mode} -> {where}; {'reliable' if c.reliable else 'best-effort'} "
             f"subscriptions to {', '.join(self.resolve_topic_name(t) for t in TOPICS)}")
+
+    def apply_parameters(self, changed: Mapping[str, Any]) -> None:
+        """The flush and diagnostics periods take effect at once."""
+        if "flush_period_s" in changed:
+            self._flush_timer = self.replace_timer(self._flush_timer,
+                                                   changed["flush_period_s"], self._flush)
+        if "diagnostics_period_s" in changed:
+            self._report_timer = self.replace_timer(
+                self._report_timer, changed["diagnostics_period_s"], self._report)
+        self.config = replace(self.config, **{k: changed[k] for k in changed
+                                              if k in ("flush_period_s",
+                                                       "diagnostics_period_s")})
 
     def _model(self):
         from rig_nodes.model.config import load_rotor_config
@@ -144,15 +149,9 @@ class RerunBridge(Node):
             values[f"malformed {rel}"] = str(st.malformed)
             if st.last_error:
                 values[f"last_error {rel}"] = st.last_error
-        status = DiagnosticStatus(
-            level=DiagnosticStatus.WARN if problems else DiagnosticStatus.OK,
-            name=f"{self.get_namespace().rstrip('/')}/{NODE_NAME}",
-            hardware_id=self.get_fully_qualified_name(),
-            message="; ".join(problems) if problems else f"logging to {self.where}",
-            values=[KeyValue(key=k, value=val) for k, val in values.items()])
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self._diagnostics.publish(msg)
+        self.publish_diagnostics(runtime.WARN if problems else runtime.OK,
+                                 "; ".join(problems) if problems else
+                                 f"logging to {self.where}", values)
 
     def close(self, why: str) -> None:
         self.core.close()
@@ -169,7 +168,7 @@ def main(argv: list[str] | None = None) -> int:
     def finish(node, why):
         node.close(f"stopped by {why}")
         return 0
-    return bag_ros.spin_until_stopped(NODE_NAME, argv, RerunBridge, finish)
+    return runtime.run(NODE_NAME, argv, RerunBridge, finish=finish)
 
 
 if __name__ == "__main__":

@@ -23,78 +23,49 @@ from __future__ import annotations
 
 import array
 import math
-import signal
 import sys
 import threading
 import time
+from collections.abc import Mapping
+from typing import Any
 
-from rig_nodes.ros_env import ensure_ros_environment
+import numpy as np
+import rclpy
+from builtin_interfaces.msg import Time
+from rclpy._rclpy_pybind11 import RCLError
+from rig_interfaces.msg import KeyphasorEvents, SampleBlock
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
 
-ensure_ros_environment()
+from rig_nodes import contract
+from rig_nodes import validation as v
+from rig_nodes.errors import RigError
+from rig_nodes.model.config import load_rotor_config
+from rig_nodes.model.registry import build_model
+from rig_nodes.model.unbalance import default_unbalances
+from rig_nodes.msgs import SampleBlockEncoder, stamp_fields
+from rig_nodes.nodes import runtime
+from rig_nodes.nodes.readiness import Readiness
+from rig_nodes.parameters import SIMULATOR
+from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS, Simulator, sim_config
+from rig_nodes.sim.config import PARAMS as SIM_PARAMS
+from rig_nodes.units import RAD_S_PER_RPM, RPM_PER_RAD_S
 
-import numpy as np  # noqa: E402
-import rclpy  # noqa: E402
-from builtin_interfaces.msg import Time  # noqa: E402
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
-from rcl_interfaces.msg import ParameterDescriptor  # noqa: E402
-from rclpy._rclpy_pybind11 import RCLError  # noqa: E402
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  # noqa: E402
-from rclpy.node import Node  # noqa: E402
-from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy  # noqa: E402
-from rig_interfaces.msg import KeyphasorEvents, SampleBlock  # noqa: E402
-from rosgraph_msgs.msg import Clock  # noqa: E402
-from sensor_msgs.msg import JointState  # noqa: E402
-
-from rig_nodes import validation as v  # noqa: E402
-from rig_nodes.errors import RigError  # noqa: E402
-from rig_nodes.model.config import load_rotor_config  # noqa: E402
-from rig_nodes.model.modal import RAD_S_PER_RPM  # noqa: E402
-from rig_nodes.model.registry import build_model, model_names  # noqa: E402
-from rig_nodes.model.unbalance import default_unbalances  # noqa: E402
-from rig_nodes.nodes import startup  # noqa: E402
-from rig_nodes.nodes.readiness import Readiness  # noqa: E402
-from rig_nodes.msgs import stamp_fields  # noqa: E402
-from rig_nodes.msgs import SampleBlockEncoder  # noqa: E402
-from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS, Simulator, sim_config  # noqa: E402
-from rig_nodes.sim.config import PARAMS as SIM_PARAMS  # noqa: E402
-
-NODE_NAME = "simulator"
-DEFAULT_NAMESPACE = "rig"
-NODE_PARAMS = {
-    "rotor_config": "",        # rotor YAML; "" = config/rotor.yaml
-    "model": "lumped",         # lumped | fe
-    "realtime": True,          # pace sim time with the wall clock
-    "realtime_rate": 1.0,      # sim seconds per wall second when realtime
-    "duration_s": 0.0,         # stop after this much sim time (0 = run until stopped)
-    "schedule": "",            # follow this schedule (name or YAML path) instead of the topic
-    "schedule_tail_s": 1.0,    # with a schedule and duration 0: keep running this long after it
-    "max_speed_rpm": 20000.0,  # hard limit of the virtual drive; higher setpoints are refused
-    "ack_every_blocks": 50,    # batch flow control: wait for subscribers' acks this often
-    "min_subscribers": 0,      # batch: wait until this many subscribers took /rig/probes ...
-    "subscriber_timeout_s": 30.0,  # ... but start anyway after this long (with a warning)
-    "peers": "",               # the rig nodes launched with it: wait until wired up with them
-    "diagnostics_period_s": 1.0,
-}
-# Reliable with room for a burst: in batch mode the node waits for acks every
-# ack_every_blocks, so a block is never overwritten before it was delivered.
-DATA_QOS = QoSProfile(depth=400, reliability=ReliabilityPolicy.RELIABLE,
-                      history=HistoryPolicy.KEEP_LAST)
+NODE_NAME = contract.SIMULATOR
+#: The simulator's own parameters (the core's are SIM_PARAMS).
+NODE_PARAMS = tuple(name for name in SIMULATOR.names() if name not in SIM_PARAMS)
 
 
 def stamp(t: float) -> Time:
     return Time(**stamp_fields(t))
 
 
-class SimulatorNode(Node):
-    def __init__(self, **kwargs):
-        kwargs.setdefault("namespace", DEFAULT_NAMESPACE)
-        super().__init__(NODE_NAME, **kwargs)
-        raw = {name: self.declare_parameter(name, default,
-                                            ParameterDescriptor(dynamic_typing=True)).value
-               for name, default in {**{k: spec[0] for k, spec in SIM_PARAMS.items()},
-                                     **NODE_PARAMS}.items()}
+class SimulatorNode(runtime.RigNode):
+    def __init__(self, **kwargs: Any):
+        super().__init__(SIMULATOR, NODE_NAME, **kwargs)
+        raw = self.values
         self.cfg = sim_config({k: raw[k] for k in SIM_PARAMS})
-        p = self._node_params({k: raw[k] for k in NODE_PARAMS})
+        p = self.settings = {k: raw[k] for k in NODE_PARAMS}
         rotor_cfg = load_rotor_config(p["rotor_config"] or None)
         self.system = build_model(p["model"], rotor_cfg)
         self.sim = Simulator(self.system, default_unbalances(rotor_cfg), self.cfg)
@@ -102,30 +73,31 @@ class SimulatorNode(Node):
         if p["schedule"]:
             from rig_nodes.schedule import load_schedule
             self.schedule = load_schedule(p["schedule"])
-        self.p = p
         self.max_speed = p["max_speed_rpm"] * RAD_S_PER_RPM
         self.end_time = p["duration_s"] or (self.schedule.duration + p["schedule_tail_s"]
                                             if self.schedule else math.inf)
+        data_qos = runtime.ros_qos(contract.DATA_QOS)
 
-        self.pub = {name: self.create_publisher(SampleBlock, name, DATA_QOS)
-                    for name in ("probes", "bearing_forces", "shaft_block")}
-        self.joint_pub = self.create_publisher(JointState, "shafts", DATA_QOS)
-        self.kp_pub = self.create_publisher(KeyphasorEvents, "keyphasor", DATA_QOS)
+        self.pub = {name: self.create_publisher(SampleBlock, name, data_qos)
+                    for name in contract.BLOCK_TOPICS}
+        self.joint_pub = self.create_publisher(JointState, contract.SHAFTS, data_qos)
+        self.kp_pub = self.create_publisher(KeyphasorEvents, contract.KEYPHASOR, data_qos)
         # Flow-controlled like the data (wait_for_subscribers): a recorder keeps every tick.
-        self.clock_pub = self.create_publisher(Clock, "/clock", DATA_QOS)
-        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        setpoint_sub = self.create_subscription(JointState, "speed_setpoint", self._on_setpoint,
-                                                10)
+        self.clock_pub = self.create_publisher(Clock, contract.CLOCK, data_qos)
+        setpoint_sub = self.create_subscription(
+            JointState, contract.SPEED_SETPOINT, self._on_setpoint,
+            runtime.ros_qos(contract.topic(contract.SPEED_SETPOINT).qos))
         self.readiness = Readiness(self, p["peers"], {
             **{self.resolve_topic_name(name): pub for name, pub in self.pub.items()},
-            self.resolve_topic_name("shafts"): self.joint_pub,
-            self.resolve_topic_name("keyphasor"): self.kp_pub,
-            "/clock": self.clock_pub,
-            self.resolve_topic_name("speed_setpoint"): setpoint_sub})
+            self.resolve_topic_name(contract.SHAFTS): self.joint_pub,
+            self.resolve_topic_name(contract.KEYPHASOR): self.kp_pub,
+            contract.CLOCK: self.clock_pub,
+            self.resolve_topic_name(contract.SPEED_SETPOINT): setpoint_sub})
+        probes, forces = self.system.probe_channels, self.system.bearing_channels
         self.channels = {
-            "probes": ([c.name for c in self.system.probe_channels], ["um"] * len(self.system.probe_channels)),
-            "bearing_forces": ([c.name for c in self.system.bearing_channels], ["N"] * len(self.system.bearing_channels)),
-            "shaft_block": (list(SHAFT_CHANNELS), list(SHAFT_UNITS)),
+            contract.PROBES: ([c.name for c in probes], ["um"] * len(probes)),
+            contract.BEARING_FORCES: ([c.name for c in forces], ["N"] * len(forces)),
+            contract.SHAFT_BLOCK: (list(SHAFT_CHANNELS), list(SHAFT_UNITS)),
         }
         # Serialized directly from the arrays (rig_nodes/msgs/sample_block.py): no message objects.
         self.encoders = {name: SampleBlockEncoder(self.get_name(), *chans)
@@ -140,38 +112,23 @@ class SimulatorNode(Node):
         self._diag_sim = self.sim.time
         self.rtf = 0.0
         source = f"schedule {self.schedule.label!r}" if self.schedule else \
-            f"{self.resolve_topic_name('speed_setpoint')}"
+            f"{self.resolve_topic_name(contract.SPEED_SETPOINT)}"
         self.get_logger().info(
             f"ready: {p['model']} model, {self.cfg.sample_rate_hz:g} Hz, blocks of "
             f"{self.cfg.block_size}, {'real time x%g' % p['realtime_rate'] if p['realtime'] else 'batch (as fast as subscribers take)'}, "
             f"speeds from {source}")
 
     # --- parameters ------------------------------------------------------------------
-    def _node_params(self, raw: dict) -> dict:
-        p = dict(raw)
-        for key in ("rotor_config", "schedule"):
-            if not isinstance(p[key], str):
-                raise v.fail(key, p[key], 'must be a string ("" for none/default)')
-        p["model"] = v.choice("model", p["model"], model_names())
-        if not isinstance(p["realtime"], bool):
-            raise v.fail("realtime", p["realtime"], "must be true or false")
-        p["realtime_rate"] = v.number("realtime_rate", p["realtime_rate"], low=1e-3, high=1e4)
-        p["duration_s"] = v.non_negative("duration_s", p["duration_s"], "s")
-        p["schedule_tail_s"] = v.number("schedule_tail_s", p["schedule_tail_s"], low=0.0,
-                                        high=3600.0, unit="s")
-        # The virtual drive's hard limit: no aero-engine shaft turns 100 000 r/min.
-        p["max_speed_rpm"] = v.number("max_speed_rpm", p["max_speed_rpm"], low=0.0,
-                                      low_open=True, high=100000.0, unit="r/min")
-        p["ack_every_blocks"] = v.number("ack_every_blocks", p["ack_every_blocks"], low=1,
-                                         high=DATA_QOS.depth // 2, integer=True)
-        p["diagnostics_period_s"] = v.positive("diagnostics_period_s", p["diagnostics_period_s"], "s")
-        p["min_subscribers"] = v.number("min_subscribers", p["min_subscribers"], low=0, high=100,
-                                        integer=True)
-        p["subscriber_timeout_s"] = v.number("subscriber_timeout_s", p["subscriber_timeout_s"],
-                                             low=0.0, high=3600.0, unit="s")
-        if not isinstance(p["peers"], str):
-            raise v.fail("peers", p["peers"], "must be a string of rig node names")
-        return p
+    def apply_parameters(self, changed: Mapping[str, Any]) -> None:
+        """Pacing, the drive's hard limit and the diagnostics period: at once (a lower
+        limit refuses the setpoints above it from the next one on)."""
+        with self.lock:
+            if "realtime_rate" in changed:
+                # keep sim time continuous: pace from here at the new rate
+                self.wall_start, self.sim_start = time.monotonic(), self.sim.time
+            if "max_speed_rpm" in changed:
+                self.max_speed = changed["max_speed_rpm"] * RAD_S_PER_RPM
+            self.settings.update(changed)
 
     def wait_for_audience(self) -> None:
         """Sim time starts only when the rig is wired up: every publisher of this node
@@ -179,27 +136,28 @@ class SimulatorNode(Node):
         their own outputs, e.g. the analyzer's order tracks, are matched with the
         recorder too). Reliable volatile QoS gives late joiners nothing, so without
         this the start of the run would be lost to whoever was discovered late."""
-        deadline = time.monotonic() + self.p["subscriber_timeout_s"]
-        while rclpy.ok():
+        deadline = time.monotonic() + self.settings["subscriber_timeout_s"]
+        while not self.stop.is_set():
             missing = self._not_wired()
             if not missing:
                 break
             if time.monotonic() > deadline:
                 self.get_logger().warning(
-                    f"starting after {self.p['subscriber_timeout_s']:g} s without: "
+                    f"starting after {self.settings['subscriber_timeout_s']:g} s without: "
                     + "; ".join(missing))
                 break
             time.sleep(0.02)
-        if rclpy.ok():
+        if not self.stop.is_set():
             self.readiness.announce()
 
     def _not_wired(self) -> list[str]:
         missing = self.readiness.missing()
         missing += [f"{p} not ready" for p in self.readiness.peers_not_ready()]
-        want = self.p["min_subscribers"]          # a bare simulator started by hand or a test
-        have = self.pub["probes"].get_subscription_count()
+        want = self.settings["min_subscribers"]          # a bare simulator started by hand or a test
+        have = self.pub[contract.PROBES].get_subscription_count()
         if have < want:
-            missing.append(f"{have} of {want} subscribers of {self.resolve_topic_name('probes')}")
+            missing.append(f"{have} of {want} subscribers of "
+                           f"{self.resolve_topic_name(contract.PROBES)}")
         return missing
 
     # --- inputs ----------------------------------------------------------------------
@@ -252,8 +210,8 @@ class SimulatorNode(Node):
 
     def _publish(self, block) -> None:
         head = stamp(block.t0)
-        for name, data in (("probes", block.probes_um), ("bearing_forces", block.forces_n),
-                           ("shaft_block", block.shaft)):
+        for name, data in zip(contract.BLOCK_TOPICS,
+                              (block.probes_um, block.forces_n, block.shaft)):
             raw = self.encoders[name].encode(head.sec, head.nanosec, self.sequence[name],
                                              block.dt, data)
             self.pub[name].publish(raw)
@@ -283,103 +241,80 @@ class SimulatorNode(Node):
             pub.wait_for_all_acked(rclpy.duration.Duration(seconds=timeout))
 
     def pace(self) -> None:
-        if self.p["realtime"]:
-            due = self.wall_start + (self.sim.time - self.sim_start) / self.p["realtime_rate"]
+        if self.settings["realtime"]:
+            due = self.wall_start + (self.sim.time - self.sim_start) / self.settings["realtime_rate"]
             delay = due - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
 
     def diagnostics(self, force: bool = False) -> None:
         now = time.monotonic()
-        if not force and now - self._diag_wall < self.p["diagnostics_period_s"]:
+        if not force and now - self._diag_wall < self.settings["diagnostics_period_s"]:
             return
         self.rtf = (self.sim.time - self._diag_sim) / max(now - self._diag_wall, 1e-9)
         self._diag_wall, self._diag_sim = now, self.sim.time
-        status = DiagnosticStatus(
-            level=DiagnosticStatus.WARN if self.rejected else DiagnosticStatus.OK,
-            name=f"{self.get_namespace().rstrip('/')}/{self.get_name()}",
-            hardware_id="virtual_rig",
-            message=(f"running, real-time factor {self.rtf:.1f}" if not self.rejected else
-                     f"running; {self.rejected} setpoint(s) rejected, last: {self.last_reject}"))
+        message = (f"running, real-time factor {self.rtf:.1f}" if not self.rejected else
+                   f"running; {self.rejected} setpoint(s) rejected, last: {self.last_reject}")
         values = {"sim_time_s": f"{self.sim.time:.6f}", "real_time_factor": f"{self.rtf:.3f}",
-                  "lp_rpm": f"{self.sim.omega[0] / RAD_S_PER_RPM:.2f}",
-                  "hp_rpm": f"{self.sim.omega[1] / RAD_S_PER_RPM:.2f}",
-                  "blocks_published": str(self.sequence["probes"]),
-                  "rebases": str(self.sim.rebases), "setpoints_rejected": str(self.rejected)}
-        status.values = [KeyValue(key=k, value=val) for k, val in values.items()]
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = stamp(self.sim.time)
-        self.diag_pub.publish(msg)
+                  "lp_rpm": f"{self.sim.omega[0] * RPM_PER_RAD_S:.2f}",
+                  "hp_rpm": f"{self.sim.omega[1] * RPM_PER_RAD_S:.2f}",
+                  "blocks_published": self.sequence[contract.PROBES],
+                  "rebases": self.sim.rebases, "setpoints_rejected": self.rejected}
+        self.publish_diagnostics(runtime.WARN if self.rejected else runtime.OK, message, values,
+                                 stamp=_stamp_pair(self.sim.time))
 
 
-def run(node: SimulatorNode) -> None:
+def _stamp_pair(t: float) -> tuple[int, int]:
+    fields = stamp_fields(t)
+    return fields["sec"], fields["nanosec"]
+
+
+def run(node: SimulatorNode) -> int:
+    """The sample loop (the main thread; callbacks spin in another): 0 when the run is
+    over or stopped, 1 when it had to stop (e.g. SimulationDiverged: nothing absurd is
+    published)."""
+    try:
+        return _run(node)
+    except RigError as exc:
+        node.get_logger().error(f"stopped: {exc}")
+        return 1
+
+
+def _run(node: SimulatorNode) -> int:
     node.wait_for_audience()
     node.wall_start, node.sim_start = time.monotonic(), node.sim.time
     blocks = 0
     try:
-        while rclpy.ok() and node.step():
+        while not node.stop.is_set() and node.step():
             blocks += 1
-            if node.p["realtime"]:
+            if node.settings["realtime"]:
                 node.pace()
-            elif blocks % node.p["ack_every_blocks"] == 0:
+            elif blocks % node.settings["ack_every_blocks"] == 0:
                 node.wait_for_subscribers()
             node.diagnostics()
-        if not rclpy.ok():
-            return                  # Ctrl-C / SIGTERM: rclpy has shut the context down
-        if not node.p["realtime"]:
+        if node.stop.is_set():
+            return 0                # Ctrl-C / SIGTERM
+        if not node.settings["realtime"]:
             node.wait_for_subscribers()
         node.diagnostics(force=True)
     except RCLError:
-        if rclpy.ok():
+        if rclpy.ok() and not node.stop.is_set():
             raise
-        return                      # the context went away between a check and a publish
+        return 0                    # the context went away between a check and a publish
     wall = time.monotonic() - node.wall_start
     node.get_logger().info(f"done: {node.sim.time:.3f} s of sim time, "
-                           f"{node.sequence['probes']} blocks, in {wall:.3f} s "
+                           f"{node.sequence[contract.PROBES]} blocks, in {wall:.3f} s "
                            f"({(node.sim.time - node.sim_start) / max(wall, 1e-9):.1f}x real "
                            "time)")
+    return 0
 
 
-def spin_quietly(executor) -> None:
-    """The callback thread; a shutdown while it waits is the normal way to end."""
-    try:
-        executor.spin()
-    except (ExternalShutdownException, RCLError):
-        pass
-
-
-def main(argv=None) -> int:
-    if not startup.init(NODE_NAME, argv):
-        return 2
-    node = executor = spinner = None
-    try:
-        node = startup.make_node(NODE_NAME, SimulatorNode)
-        if node is None:
-            return 2
-        # Callbacks (setpoints) on their own thread, so the sample loop never waits
-        # on the executor; the loop only reads the latest setpoint under a lock.
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        spinner = threading.Thread(target=spin_quietly, args=(executor,), daemon=True)
-        spinner.start()
-        try:
-            run(node)
-        except RigError as exc:     # e.g. SimulationDiverged: nothing absurd is published
-            node.get_logger().error(f"stopped: {exc}")
-            return 1
-        return 0
-    except (KeyboardInterrupt, ExternalShutdownException):
-        return 0
-    finally:
-        # A second Ctrl-C must not interrupt the clean-up (half-destroyed nodes crash).
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        if executor is not None:
-            executor.shutdown()
-            spinner.join(timeout=5)
-        if node is not None:
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.try_shutdown()
+def main(argv: list[str] | None = None) -> int:
+    """Run until the run is over or SIGINT/SIGTERM; 0 = done or stopped, 1 = stopped by an
+    error of the simulation, 2 = bad arguments or parameters. Callbacks (setpoints) run on
+    their own thread, so the sample loop never waits on the executor; the loop only reads
+    the latest setpoint under a lock."""
+    return runtime.run(NODE_NAME, argv, SimulatorNode, loop=run)
 
 
 if __name__ == "__main__":

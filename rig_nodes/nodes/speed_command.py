@@ -39,57 +39,42 @@ import re
 import sys
 import threading
 import time
+from collections.abc import Mapping
 from dataclasses import asdict, replace
+from typing import Any
 
-from rig_nodes.ros_env import ensure_ros_environment
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.executors import MultiThreadedExecutor
+from rig_interfaces.action import RunSchedule
+from rig_interfaces.msg import ScheduleState
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import Trigger
 
-ensure_ros_environment()
+from rig_nodes import contract
+from rig_nodes.nodes import runtime
+from rig_nodes.nodes.readiness import Readiness
+from rig_nodes.nodes.speed_params import SpeedNodeParams
+from rig_nodes.parameters import SPEED_COMMAND
+from rig_nodes.paths import SCHEDULES_DIR
+from rig_nodes.schedule import (ABORTED, DONE, ControllerState, Outcome, SpeedController,
+                                load_limits)
+from rig_nodes.schedule.bounds import MAX_NAME_CHARS, bounded
+from rig_nodes.schedule.command import command_tag
+from rig_nodes.schedule.gate import CommandGate
 
-import rclpy  # noqa: E402  (the environment must be complete before rclpy loads)
-import rclpy.logging  # noqa: E402
-from rclpy.action import ActionServer, CancelResponse, GoalResponse  # noqa: E402
-from rclpy.callback_groups import ReentrantCallbackGroup  # noqa: E402
-from rclpy.clock import Clock, ClockType  # noqa: E402
-from rclpy.event_handler import SubscriptionEventCallbacks  # noqa: E402
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor  # noqa: E402
-from rclpy.node import Node  # noqa: E402
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
-from rcl_interfaces.msg import ParameterDescriptor  # noqa: E402
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
-from rig_interfaces.action import RunSchedule  # noqa: E402
-from rig_interfaces.msg import ScheduleState  # noqa: E402
-from sensor_msgs.msg import JointState  # noqa: E402
-from std_msgs.msg import Float64MultiArray  # noqa: E402
-from std_srvs.srv import Trigger  # noqa: E402
-
-from rig_nodes.paths import SCHEDULES_DIR  # noqa: E402
-from rig_nodes.schedule import (ABORTED, DONE, ControllerState, Outcome,  # noqa: E402
-                                SpeedController, load_limits)
-from rig_nodes.schedule.bounds import MAX_NAME_CHARS, bounded  # noqa: E402
-from rig_nodes.schedule.command import command_tag  # noqa: E402
-from rig_nodes.schedule.gate import CommandGate  # noqa: E402
-from rig_nodes.nodes import startup  # noqa: E402
-from rig_nodes.nodes.readiness import Readiness  # noqa: E402
-from rig_nodes.nodes.speed_params import PARAMETERS, parse_params  # noqa: E402
-
-NODE_NAME = "speed_command"
+NODE_NAME = contract.SPEED_COMMAND
 _REQUEST_LABEL = re.compile(r"[A-Za-z0-9_.:-]{1,40}")
-DEFAULT_NAMESPACE = "rig"
-SETPOINT_TOPIC = "speed_setpoint"
-STATE_TOPIC = "schedule_state"
-COMMAND_TOPIC = "speed_command"
-ACTION_NAME = "run_schedule"
-PAUSE_SERVICE, RESUME_SERVICE, ABORT_SERVICE = ("schedule/pause", "schedule/resume",
-                                                "schedule/abort")
 #: How often a running goal checks its run (wall time); only bounds latency.
 _GOAL_POLL_S = 0.02
 #: Commands taken per wake-up before timers and services get their turn.
 DRAIN_LIMIT = 1000
 #: Diagnostics stay WARN this long (wall) after a command was dropped or lost, s.
 WARN_HOLD_S = 10.0
-#: Every command sample is kept until the node takes it (see the module docstring).
-COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1,
-                         reliability=ReliabilityPolicy.RELIABLE)
+_STEADY = Clock(clock_type=ClockType.STEADY_TIME)
 
 
 def request_of(msg: Float64MultiArray) -> str:
@@ -111,18 +96,10 @@ def quote_request(out: Outcome, tag: str, request: str) -> Outcome:
     return replace(out, message=message, state=replace(out.state, message=message))
 
 
-class SpeedCommandNode(Node):
-    def __init__(self, **kwargs):
-        kwargs.setdefault("namespace", DEFAULT_NAMESPACE)
-        super().__init__(NODE_NAME, **kwargs)
-        # Dynamic typing so that `-p hp_ratio:=2` (an integer) is not a type error;
-        # parse_params checks each value against its bound, naming the parameter.
-        p = parse_params({name: self.declare_parameter(
-                              name, default, ParameterDescriptor(
-                                  dynamic_typing=True, description=meaning)).value
-                          for name, (default, meaning) in PARAMETERS.items()})
-        self.params = p
-        rate = p.publish_rate_hz
+class SpeedCommandNode(runtime.RigNode):
+    def __init__(self, **kwargs: Any):
+        super().__init__(SPEED_COMMAND, NODE_NAME, **kwargs)
+        p = self.params = SpeedNodeParams(**self.values)
         self._feedback_period = 1.0 / p.feedback_rate_hz
         self.controller = SpeedController(
             load_limits(p.limits_file or None),
@@ -136,48 +113,71 @@ class SpeedCommandNode(Node):
         self._reported = (0, 0)              # (dropped, lost) at the last diagnostics
         self._last_loss_wall: float | None = None
 
-        self._setpoint_pub = self.create_publisher(JointState, SETPOINT_TOPIC, 10)
-        self._state_pub = self.create_publisher(ScheduleState, STATE_TOPIC, 10)
+        qos = runtime.ros_qos(contract.RELIABLE_QOS)
+        self._setpoint_pub = self.create_publisher(JointState, contract.SPEED_SETPOINT, qos)
+        self._state_pub = self.create_publisher(ScheduleState, contract.SCHEDULE_STATE, qos)
         # Wired up (rig_nodes/nodes/readiness.py) when the simulator and the recorder take
         # the setpoints and the state; the simulator starts sim time only then.
-        peers = self.declare_parameter("peers", "",
-                                       ParameterDescriptor(dynamic_typing=True)).value
-        self.readiness = Readiness(self, peers, {
-            self.resolve_topic_name(SETPOINT_TOPIC): self._setpoint_pub,
-            self.resolve_topic_name(STATE_TOPIC): self._state_pub})
+        self.readiness = Readiness(self, p.peers, {
+            self.resolve_topic_name(contract.SPEED_SETPOINT): self._setpoint_pub,
+            self.resolve_topic_name(contract.SCHEDULE_STATE): self._state_pub})
         self.readiness.announce_when_matched()
         self._command_sub = self.create_subscription(
-            Float64MultiArray, COMMAND_TOPIC, self._on_command, COMMAND_QOS,
+            Float64MultiArray, contract.SPEED_COMMAND_TOPIC, self._on_command,
+            runtime.ros_qos(contract.COMMAND_QOS),
             event_callbacks=SubscriptionEventCallbacks(
                 message_lost=lambda info: self.gate.lost(info.total_count_change)))
         # A command that had to wait is evaluated by this timer once the gate opens
         # (always running: cancelling a timer that an executor thread has already
         # picked makes rclpy fail that call).
-        self.create_timer(self.gate.interval_s, self._evaluate_due,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        for name, handler in ((PAUSE_SERVICE, self.controller.pause),
-                              (RESUME_SERVICE, self.controller.resume),
-                              (ABORT_SERVICE, self.controller.abort)):
+        self.create_timer(self.gate.interval_s, self._evaluate_due, clock=_STEADY)
+        for name, handler in ((contract.PAUSE_SERVICE, self.controller.pause),
+                              (contract.RESUME_SERVICE, self.controller.resume),
+                              (contract.ABORT_SERVICE, self.controller.abort)):
             self.create_service(Trigger, name, self._trigger(handler))
         # Goals are always accepted so that a refusal can carry its reason in the
         # result; the execute callback blocks, hence its own reentrant group.
         self._action_server = ActionServer(
-            self, RunSchedule, ACTION_NAME, self._execute,
+            self, RunSchedule, contract.RUN_SCHEDULE_ACTION, self._execute,
             goal_callback=lambda goal: GoalResponse.ACCEPT,
             cancel_callback=lambda goal: CancelResponse.ACCEPT,
             callback_group=ReentrantCallbackGroup())
         # Setpoints on the node clock (sim time when use_sim_time); the state
         # heartbeat on wall time, so it still beats while the simulation is paused.
-        self.create_timer(1.0 / rate, self._tick)
-        self.create_timer(1.0 / p.state_rate_hz, self._heartbeat,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.create_timer(p.diagnostics_period_s, self._diagnostics,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._tick_timer = self.create_timer(1.0 / p.publish_rate_hz, self._tick)
+        self._heartbeat_timer = self.create_timer(1.0 / p.state_rate_hz, self._heartbeat,
+                                                  clock=_STEADY)
+        self._diagnostics_timer = self.create_timer(p.diagnostics_period_s, self._diagnostics,
+                                                    clock=_STEADY)
         self.get_logger().info(
-            f"ready: {self.resolve_topic_name(SETPOINT_TOPIC)} at {rate:g} Hz, commands on "
-            f"{self.resolve_topic_name(COMMAND_TOPIC)} (at most {p.max_command_rate_hz:g} "
-            f"per second evaluated), schedules from {self.controller.schedules_dir}")
+            f"ready: {self.resolve_topic_name(contract.SPEED_SETPOINT)} at "
+            f"{p.publish_rate_hz:g} Hz, commands on "
+            f"{self.resolve_topic_name(contract.SPEED_COMMAND_TOPIC)} (at most "
+            f"{p.max_command_rate_hz:g} per second evaluated), schedules from "
+            f"{self.controller.schedules_dir}")
+
+    def apply_parameters(self, changed: Mapping[str, Any]) -> None:
+        """Rates, the HP ratio and the periods take effect at once; the default rate is
+        checked against the loaded speed limits too (refused outside them)."""
+        with self._lock:
+            if "default_rate_rpm_s" in changed:
+                self.controller.set_default_rate(changed["default_rate_rpm_s"])
+            if "hp_ratio" in changed:
+                self.controller.set_hp_ratio(changed["hp_ratio"])
+        if "feedback_rate_hz" in changed:
+            self._feedback_period = 1.0 / changed["feedback_rate_hz"]
+        if "publish_rate_hz" in changed:
+            self._tick_timer = self.replace_timer(self._tick_timer,
+                                                  1.0 / changed["publish_rate_hz"], self._tick)
+        if "state_rate_hz" in changed:
+            self._heartbeat_timer = self.replace_timer(
+                self._heartbeat_timer, 1.0 / changed["state_rate_hz"], self._heartbeat,
+                clock=_STEADY)
+        if "diagnostics_period_s" in changed:
+            self._diagnostics_timer = self.replace_timer(
+                self._diagnostics_timer, changed["diagnostics_period_s"], self._diagnostics,
+                clock=_STEADY)
+        self.params = replace(self.params, **changed)
 
     # --- time and publishing --------------------------------------------------------
     def _seconds(self, stamp) -> float:
@@ -259,15 +259,8 @@ class SpeedCommandNode(Node):
             "lp_setpoint_rpm": f"{state.lp_setpoint_rpm:.6g}",
             "hp_setpoint_rpm": f"{state.hp_setpoint_rpm:.6g}",
             "message": bounded(state.message, 200)})
-        status = DiagnosticStatus(
-            level=DiagnosticStatus.WARN if recent else DiagnosticStatus.OK,
-            name=f"{self.get_namespace().rstrip('/')}/{self.get_name()}",
-            hardware_id="virtual_rig",
-            message=summary if recent else f"{state.state}; {summary}",
-            values=[KeyValue(key=k, value=v) for k, v in values.items()])
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self._diag_pub.publish(msg)
+        self.publish_diagnostics(runtime.WARN if recent else runtime.OK,
+                                 summary if recent else f"{state.state}; {summary}", values)
 
     def _report(self, out: Outcome) -> None:
         """One log line per request, and the resulting state on schedule_state now."""
@@ -351,7 +344,7 @@ class SpeedCommandNode(Node):
                     hp_setpoint_rpm=self.controller.setpoint_rpm[1],
                     segment=run.schedule.describe_at(run.elapsed_s))
                 superseded = self.controller.run is not run
-            if state in (DONE, ABORTED) or superseded:
+            if state in (DONE, ABORTED) or superseded or self.stop.is_set():
                 break
             if time.monotonic() >= next_feedback:
                 goal_handle.publish_feedback(feedback)
@@ -369,25 +362,10 @@ class SpeedCommandNode(Node):
         return result
 
 
-def main(argv=None) -> int:
-    if not startup.init(NODE_NAME, argv):      # malformed --ros-args, missing params file
-        return 2
-    try:
-        node = startup.make_node(NODE_NAME, SpeedCommandNode)
-        if node is None:
-            return 2
-        executor = MultiThreadedExecutor(num_threads=4)
-        executor.add_node(node)
-        try:
-            executor.spin()
-        except (KeyboardInterrupt, ExternalShutdownException):
-            pass
-        finally:
-            executor.shutdown()
-            node.destroy_node()
-    finally:
-        rclpy.try_shutdown()
-    return 0
+def main(argv: list[str] | None = None) -> int:
+    """Run until SIGINT/SIGTERM; 0 = stopped, 2 = bad arguments or parameters."""
+    return runtime.run(NODE_NAME, argv, SpeedCommandNode,
+                       executor=lambda: MultiThreadedExecutor(num_threads=4))
 
 
 if __name__ == "__main__":

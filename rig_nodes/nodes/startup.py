@@ -34,6 +34,8 @@ def start_error(exc: BaseException) -> str:
     if isinstance(exc, _rclpy.UnknownROSArgsError):
         text = f"unknown ROS arguments {text}"
     text = " ".join(text.split())
+    if isinstance(exc, RigError):
+        return text           # the rig's own line: bounded where it is made
     return text if len(text) <= MAX_ERROR_CHARS else text[:MAX_ERROR_CHARS - 3] + "..."
 
 

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from rig_nodes.model.campbell import CampbellResult, campbell
-from rig_nodes.model.modal import RAD_S_PER_RPM
+from rig_nodes.units import RAD_S_PER_RPM
 from rig_nodes.model.system import RotorSystem
 
 TABLE_1_RPM = (3528.0, 4524.0)     # paper, first two critical speeds (1×LP, forward)

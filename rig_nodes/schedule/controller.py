@@ -67,18 +67,27 @@ class SpeedController:
                  hp_ratio: float = 1.5, schedules_dir: str | Path = SCHEDULES_DIR,
                  initial_rpm: tuple[float, float] = (0.0, 0.0)):
         self.limits = limits
-        lp = limits.lp
-        self.default_rate_rpm_s = number(
-            "default_rate_rpm_s", default_rate_rpm_s, low=max(lp.min_band_rate_rpm_s, 0.0),
-            low_open=lp.min_band_rate_rpm_s == 0.0, high=lp.max_acceleration_rpm_s,
-            unit="r/min/s; between lp min_band_rate_rpm_s and max_acceleration_rpm_s")
-        self.hp_ratio = positive("hp_ratio", hp_ratio, "HP/LP speed ratio")
+        self.set_default_rate(default_rate_rpm_s)
+        self.set_hp_ratio(hp_ratio)
         self.schedules_dir = Path(schedules_dir)
         self._rpm = (float(initial_rpm[0]), float(initial_rpm[1]))
         self._run: ScheduleRunner | None = None
         self._tag = ""                    # the command or schedule the state refers to
         self._rejected: tuple[str, str] | None = None   # (name, message) while idle
         self._message = "idle: no command yet"
+
+    # --- settings (the node's live parameters) --------------------------------------
+    def set_default_rate(self, rate_rpm_s: float) -> None:
+        """The LP rate of commands without one; within the LP limits (RigError if not)."""
+        lp = self.limits.lp
+        self.default_rate_rpm_s = number(
+            "default_rate_rpm_s", rate_rpm_s, low=max(lp.min_band_rate_rpm_s, 0.0),
+            low_open=lp.min_band_rate_rpm_s == 0.0, high=lp.max_acceleration_rpm_s,
+            unit="r/min/s; between lp min_band_rate_rpm_s and max_acceleration_rpm_s")
+
+    def set_hp_ratio(self, ratio: float) -> None:
+        """The HP/LP ratio of a command that gives only LP."""
+        self.hp_ratio = positive("hp_ratio", ratio, "HP/LP speed ratio")
 
     # --- clock --------------------------------------------------------------------
     def update(self, now: float) -> tuple[float, float]:

@@ -13,7 +13,7 @@ import bisect
 from rig_nodes.errors import ConfigError
 from rig_nodes.schedule.bounds import MAX_PIECES
 from rig_nodes.schedule.track import Segment, Track
-from rig_nodes.schedule.units import RAD_S_PER_RPM
+from rig_nodes.units import RAD_S_PER_RPM
 
 
 def _follow(lp: Track, how: str) -> list[Segment]:

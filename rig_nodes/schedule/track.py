@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from rig_nodes.errors import ConfigError, RigError
 from rig_nodes.schedule.bounds import MAX_DURATION_S, MAX_PIECES
-from rig_nodes.schedule.units import RAD_S_PER_RPM
+from rig_nodes.units import RAD_S_PER_RPM
 
 #: Two speeds closer than this (r/min) count as equal when checking continuity.
 SPEED_TOLERANCE_RPM = 1e-6

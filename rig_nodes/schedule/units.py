@@ -1,14 +1,6 @@
-"""Unit conversions at the schedule's edges (files and messages speak r/min)."""
+"""Unit conversions at the schedule's edges (files and messages speak r/min): the rig's
+one definition, `rig_nodes.units`."""
 
-import math
+from rig_nodes.units import RAD_S_PER_RPM, rad_s_to_rpm, rpm_to_rad_s
 
-#: rad/s per r/min: one revolution is 2π rad, one minute is 60 s.
-RAD_S_PER_RPM = 2.0 * math.pi / 60.0
-
-
-def rpm_to_rad_s(rpm: float) -> float:
-    return rpm * RAD_S_PER_RPM
-
-
-def rad_s_to_rpm(rad_s: float) -> float:
-    return rad_s / RAD_S_PER_RPM
+__all__ = ["RAD_S_PER_RPM", "rad_s_to_rpm", "rpm_to_rad_s"]

@@ -22,14 +22,15 @@ from rig_nodes.viz.orders import series_from_messages
 from rig_nodes.viz.rig_logger import RigLogger
 from rig_nodes.viz.sink import RerunSink
 from rig_nodes.viz.streams import contiguous_runs
+from rig_nodes import contract
 
-#: topic (relative to the rig namespace) -> message type
-TOPICS = {"probes": msgs.SAMPLE_BLOCK_TYPE, "bearing_forces": msgs.SAMPLE_BLOCK_TYPE,
-          "shaft_block": msgs.SAMPLE_BLOCK_TYPE, "shafts": msgs.JOINT_STATE_TYPE,
-          "order_tracks": msgs.ORDER_TRACK_ARRAY_TYPE}
-_DECODE = {"probes": msgs.decode_sample_block, "bearing_forces": msgs.decode_sample_block,
-           "shaft_block": msgs.decode_sample_block, "shafts": msgs.decode_joint_state,
-           "order_tracks": msgs.decode_order_track_array}
+#: topic (relative to the rig namespace) -> message type: what the contract wires to the bridge
+TOPICS = {w.relative: w.type for w in contract.WIRING if contract.RERUN_BRIDGE in w.subscribers}
+_DECODE = {contract.PROBES: msgs.decode_sample_block,
+           contract.BEARING_FORCES: msgs.decode_sample_block,
+           contract.SHAFT_BLOCK: msgs.decode_sample_block,
+           contract.SHAFTS: msgs.decode_joint_state,
+           contract.ORDER_TRACKS: msgs.decode_order_track_array}
 
 
 @dataclass
@@ -75,19 +76,19 @@ class LiveBridgeCore:
         """Log everything queued; returns the number of rows sent."""
         before = sum(self.sink.rows.values())
         p = self._pending
-        for rel, convert in (("probes", self.logger.probes),
-                             ("bearing_forces", self.logger.forces),
-                             ("shaft_block", self.logger.shaft_run)):
+        for rel, convert in ((contract.PROBES, self.logger.probes),
+                             (contract.BEARING_FORCES, self.logger.forces),
+                             (contract.SHAFT_BLOCK, self.logger.shaft_run)):
             blocks, p[rel] = p[rel], []
             for run in contiguous_runs(blocks):
                 self.sink.send(convert(run))
                 end = run.end_index * run.dt
                 self.latest_sim_time = end if self.latest_sim_time is None else \
                     max(self.latest_sim_time, end)
-        states, p["shafts"] = p["shafts"], []
-        if self.stats["shaft_block"].received == 0:    # JointState speeds only as a fallback
+        states, p[contract.SHAFTS] = p[contract.SHAFTS], []
+        if self.stats[contract.SHAFT_BLOCK].received == 0:    # JointState speeds only as a fallback
             self.sink.send(self.logger.joint_states(states))
-        arrays, p["order_tracks"] = p["order_tracks"], []
+        arrays, p[contract.ORDER_TRACKS] = p[contract.ORDER_TRACKS], []
         if arrays:
             self.sink.send(self.logger.order_series(series_from_messages(arrays)))
         self.flushes += 1

@@ -41,6 +41,24 @@ class ViewOptions:
         return tuple(f.name for f in fields(cls))
 
 
+#: One line per option, for the bridge's parameter descriptions (rig_nodes/parameters.py).
+VIEW_OPTION_MEANINGS = {
+    "waveform_rate_hz": "probe / force samples kept per second, Hz (every n-th; 0 = all)",
+    "shaft_rate_hz": "shaft speed samples per second from shaft_block, Hz (0 = all)",
+    "orbit_rate_hz": "orbit strips per second, Hz",
+    "orbit_window_s": "each orbit strip shows the last this-many seconds, s",
+    "orbit_max_points": "points per orbit strip at most",
+    "waveform_window_s": "waveform panels show the last this-many seconds, s",
+    "orders": "orders tracked offline when a bag has no order_tracks (rig view)",
+    "bode_orders": "orders with Bode / polar panels",
+    "campbell_lp_max_rpm": "Campbell diagram up to this LP speed, r/min",
+    "campbell_speeds": "speeds in the Campbell sweep",
+    "campbell_modes": "branches in the Campbell diagram",
+    "mode_shapes": "first forward modes drawn in 3-D",
+    "mode_shape_lp_rpm": "LP speed the mode shapes are computed at, r/min",
+}
+
+
 def parse_view_options(values: Mapping[str, Any] | None = None,
                        where: str = "") -> ViewOptions:
     """Validated options; unknown keys and bad values raise ConfigError naming them."""

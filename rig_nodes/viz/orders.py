@@ -21,8 +21,8 @@ from rig_nodes.analysis.orders import shafts_of, parse_orders
 from rig_nodes.errors import RigError
 from rig_nodes.msgs import KeyphasorData, OrderTrackArrayData
 from rig_nodes.viz.streams import SampleRun
+from rig_nodes.units import RPM_PER_RAD_S
 
-RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 
 
 @dataclass(frozen=True)

@@ -3,9 +3,12 @@
 import pytest
 
 from rig_nodes.errors import RigError
-from rig_nodes.nodes.speed_params import PARAMETERS, parse_params
+from rig_nodes.nodes.speed_params import parse_params
+from rig_nodes.parameters import SPEED_COMMAND
 
-DEFAULTS = {name: default for name, (default, _) in PARAMETERS.items()}
+# The parameter file holds every parameter but `peers`, which the launch gives.
+DEFAULTS = {name: default for name, default in SPEED_COMMAND.defaults().items()
+            if name != "peers"}
 
 
 def test_defaults_are_valid_and_match_the_parameter_file():

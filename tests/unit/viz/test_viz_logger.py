@@ -207,7 +207,7 @@ def test_bridge_parameters_are_checked_by_name():
                          ({"reliable": "yes"}, "reliable = 'yes': must be true or false"),
                          ({"orbit_max_points": 3}, "orbit_max_points = 3"),
                          ({"bode_orders": ["1xLP", "9xMP"]}, "bode_orders[1] = '9xMP'"),
-                         ({"colour": 1}, "colour = 1: unknown parameter")):
+                         ({"colour": 1}, "colour: unknown parameter of the rerun_bridge node; known: mode")):
         with pytest.raises(ConfigError, match=text.replace("[", r"\[").replace("]", r"\]")):
             parse_bridge_config(values)
 
