@@ -60,8 +60,6 @@ from rig_nodes.validation import load_yaml
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 #: Parameters every rclpy node declares itself (not part of a schema).
 ROS_PARAMETERS = ("use_sim_time", "start_type_description_service")
-_FLOAT_MAX = sys.float_info.max
-_INT_MIN, _INT_MAX = -(2**63), 2**63 - 1
 
 N = TypeVar("N", bound="RigNode")
 
@@ -78,19 +76,20 @@ def ros_qos(qos: contract.Qos, depth: int | None = None) -> QoSProfile:
 
 
 def descriptor(param: Param, read_only: bool) -> ParameterDescriptor:
-    """What `ros2 param describe` shows: meaning, unit, default, range, live or not."""
+    """What `ros2 param describe` shows: meaning, unit, default, what is allowed, live or
+    read-only, and the range of a number with two bounds (rclpy then refuses a value
+    outside it itself, "Parameter X out of range Min: a, Max: b, value: v"; the schema's
+    check gives the reason for the rest: an open bound, a type, NaN, a relation)."""
     out = ParameterDescriptor(name=param.name, description=param.describe(),
                               additional_constraints=param.allowed(), read_only=read_only,
                               dynamic_typing=True)
-    if param.kind == NUMBER and (param.low is not None or param.high is not None):
+    if param.kind == NUMBER and param.low is not None and param.high is not None:
         if param.integer:
-            out.integer_range = [IntegerRange(
-                from_value=_INT_MIN if param.low is None else int(param.low),
-                to_value=_INT_MAX if param.high is None else int(param.high), step=0)]
+            out.integer_range = [IntegerRange(from_value=int(param.low),
+                                              to_value=int(param.high), step=0)]
         else:
             out.floating_point_range = [FloatingPointRange(
-                from_value=-_FLOAT_MAX if param.low is None else float(param.low),
-                to_value=_FLOAT_MAX if param.high is None else float(param.high), step=0.0)]
+                from_value=float(param.low), to_value=float(param.high), step=0.0)]
     return out
 
 
