@@ -1,13 +1,12 @@
 """Shared helpers for the benchmark scripts (single core, best-of-N timing)."""
 
 import os
+import time
 
 # One core: the goals are stated per core, and BLAS threads only add noise on
 # the small matrices of a rotor model. Set before numpy is imported.
 for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
     os.environ.setdefault(var, "1")
-
-import time  # noqa: E402
 
 
 def best_time(fn, repeat: int = 5) -> float:

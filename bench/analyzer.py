@@ -33,10 +33,11 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from rig_nodes.analysis import StreamingOrderTracker, track_orders  # noqa: E402
-from rig_nodes.analysis import synthetic as sy  # noqa: E402
+from rig_nodes import contract
+from rig_nodes.analysis import StreamingOrderTracker, track_orders
+from rig_nodes.testing import synthetic as sy
 
 FS = 20_000.0
 DURATION_S = 25.0
@@ -115,21 +116,22 @@ def node_rtf() -> float:
     executor.add_node(node)
     seen: list[tuple[float, float]] = []          # (wall, estimate stamp)
     status: dict[str, str] = {}
-    node.create_subscription(OrderTrackArray, "/rig/order_tracks",
+    node.create_subscription(OrderTrackArray, contract.rig_name(contract.ORDER_TRACKS),
                              lambda raw: seen.append((time.perf_counter(), _stamp_of(raw))),
                              1000, raw=True)
 
     def on_diag(msg):
         for st in msg.status:
-            if st.name == "/rig/analyzer":
+            if st.name == contract.rig_name(contract.ANALYZER):
                 status.clear()
                 status.update({kv.key: kv.value for kv in st.values})
-    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 10)
+    node.create_subscription(DiagnosticArray, contract.DIAGNOSTICS, on_diag, 10)
     procs = []
     try:
         procs.append(start("analyzer", "--params-file", str(config / "analyzer.yaml")))
         deadline = time.monotonic() + 60
-        while node.count_publishers("/rig/order_tracks") == 0 and time.monotonic() < deadline:
+        tracks = contract.rig_name(contract.ORDER_TRACKS)
+        while node.count_publishers(tracks) == 0 and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.1)
         procs.append(start("simulator", "--params-file", str(config / "simulator.yaml"),
                            "-p", "realtime:=false", "-p", "schedule:=runup",

@@ -7,19 +7,21 @@ one full 2n-state eigen-solve vs one in the basis, and the FE sweeps relative
 to the lumped model's.
 """
 
-import sys
 from dataclasses import replace
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _util import best_time, print_figures  # noqa: E402
+import numpy as np
+from _util import best_time, print_figures
 
-import numpy as np  # noqa: E402
-
-from rig_nodes.model import (RAD_S_PER_RPM, build_lumped, campbell,  # noqa: E402
-                             default_unbalances, load_rotor_config, unbalance_response)
-from rig_nodes.model.fe import build_fe, fe_config_of  # noqa: E402
-from rig_nodes.model.modal import eigen  # noqa: E402
+from rig_nodes.model import (
+    RAD_S_PER_RPM,
+    build_lumped,
+    campbell,
+    default_unbalances,
+    load_rotor_config,
+    unbalance_response,
+)
+from rig_nodes.model.fe import build_fe, fe_config_of
+from rig_nodes.model.modal import eigen
 
 
 def main():

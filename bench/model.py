@@ -4,17 +4,19 @@ Goal: both under 0.1 s on one core. Also printed: the cost per speed relative
 to one dense eigen-solve of the 32-state matrix, measured in the same run.
 """
 
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _util import best_time, print_figures  # noqa: E402
+import numpy as np
+from _util import best_time, print_figures
 
-import numpy as np  # noqa: E402
-
-from rig_nodes.model import (RAD_S_PER_RPM, build_lumped, campbell, default_unbalances,  # noqa: E402
-                             load_rotor_config, unbalance_response)
-from rig_nodes.model.modal import state_matrix  # noqa: E402
+from rig_nodes.model import (
+    RAD_S_PER_RPM,
+    build_lumped,
+    campbell,
+    default_unbalances,
+    load_rotor_config,
+    unbalance_response,
+)
+from rig_nodes.model.modal import state_matrix
 
 
 def main():

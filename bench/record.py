@@ -31,13 +31,13 @@ import random
 import shutil
 import signal
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _util import print_figures  # noqa: E402
+from _util import print_figures
+
+from rig_nodes import contract
 
 TOPIC = "/bench/blocks"
 N_SAMPLES, N_CHANNELS = 200, 8
@@ -117,7 +117,7 @@ def publish(seconds: float) -> None:
             for kv in status.values:
                 if kv.key == f"count {TOPIC}":
                     recorded[0] = int(kv.value)
-    node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 10)
+    node.create_subscription(DiagnosticArray, contract.DIAGNOSTICS, on_diagnostics, 10)
     template = bytearray(probe_block_bytes())
     at = sequence_offset(bytes(template))
     while publisher.get_subscription_count() == 0:
@@ -211,9 +211,9 @@ def bag_to_rrd_rtf(bag: Path) -> float | None:
     from rig_nodes.paths import CONFIG_DIR
     from rig_nodes.schedule import load_schedule
     from rig_nodes.sim.config import PARAMS as SIM_PARAMS
+    from rig_nodes.testing.sim_bag import write_simulated_bag
     from rig_nodes.validation import load_yaml
     from rig_nodes.viz import export_bag
-    from rig_nodes.viz.sim_bag import write_simulated_bag
     node_params = load_yaml(CONFIG_DIR / "simulator.yaml")["/**"]["ros__parameters"]
     cfg = load_rotor_config(None)
     system = build_model(node_params.get("model", "lumped"), cfg)

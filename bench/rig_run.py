@@ -13,8 +13,7 @@ import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _util import print_figures  # noqa: E402
+from _util import print_figures
 
 REPO = Path(__file__).resolve().parent.parent
 

@@ -16,12 +16,13 @@ import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _util import print_figures  # noqa: E402
+from _util import print_figures
+
+from rig_nodes import contract
 
 REPO = Path(__file__).resolve().parent.parent
 SIM_SECONDS = 30.0
-TOPICS = ("probes", "bearing_forces", "shaft_block")
+TOPICS = contract.BLOCK_TOPICS
 
 
 def core_rtf() -> float:

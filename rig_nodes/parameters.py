@@ -73,8 +73,9 @@ class Param:
             return value
         if self.kind == TEXT:
             if not isinstance(value, str) or len(value) > MAX_TEXT_CHARS:
-                raise v.fail(where, clip(value), f"must be a path (text of at most {MAX_TEXT_CHARS} "
-                                           'characters); "" for the default')
+                raise v.fail(where, clip(value), f"must be a path (text of at most "
+                                                 f'{MAX_TEXT_CHARS} characters); "" for the '
+                                                 "default")
             return value
         if self.kind == CHOICE:
             assert self.choices is not None
@@ -177,7 +178,7 @@ def _orders(where: str, value: Any) -> tuple:
 
 
 def _topics(where: str, value: Any) -> tuple[str, ...]:
-    from rig_nodes.nodes.bag_ros import topic_names   # rclpy's rules for topic names
+    from rig_nodes.nodes.bag_ros import topic_names  # rclpy's rules for topic names
     return topic_names(where, value)
 
 

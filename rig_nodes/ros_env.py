@@ -92,7 +92,8 @@ def ros_environment(domain_id: int | None = None,
         env["ROS_DOMAIN_ID"] = str(
             number("ROS_DOMAIN_ID", domain_id, low=0, high=MAX_DOMAIN_ID, integer=True))
     # Fast DDS profile of the rig (heartbeat period: see config/fastdds.xml).
-    if not env.get("FASTRTPS_DEFAULT_PROFILES_FILE") and not env.get("FASTDDS_DEFAULT_PROFILES_FILE"):
+    profiles = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")
+    if not any(env.get(name) for name in profiles):
         env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(FASTDDS_PROFILE)
     env["PYTHONUNBUFFERED"] = "1"
     return env

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from rig_nodes.errors import ConfigError
+
 # parse_yaml: yaml.safe_load with YAML 1.2 floats (2.0e8 and 1e-4 are numbers), unchecked.
 from rig_nodes.yaml_text import YamlSpec, parse_yaml, read_yaml  # noqa: F401
 

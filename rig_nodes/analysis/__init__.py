@@ -9,9 +9,15 @@ Main entry points::
     angle_from_keyphasor(times, t) -> unwrapped angle
 """
 
-from rig_nodes.analysis.bode import (BodeCurve, CriticalSpeed, bode_curve, bode_curves,
-                                     find_critical_speeds, required_separation_margin_pct,
-                                     separation_margin_pct)
+from rig_nodes.analysis.bode import (
+                                     BodeCurve,
+                                     CriticalSpeed,
+                                     bode_curve,
+                                     bode_curves,
+                                     find_critical_speeds,
+                                     required_separation_margin_pct,
+                                     separation_margin_pct,
+)
 from rig_nodes.analysis.keyphasor import angle_from_keyphasor
 from rig_nodes.analysis.orders import DEFAULT_ORDERS, SHAFTS, Order, parse_order, parse_orders
 from rig_nodes.analysis.quality import Quality, flag_names

@@ -41,16 +41,25 @@ import numpy as np
 
 from rig_nodes.analysis import bandwidth as bw
 from rig_nodes.analysis import inputs
-from rig_nodes.analysis.bag_record import (KEYPHASOR_TOPIC, PROBES_TOPIC, SHAFT_TOPIC,
-                                           BagRecord, read_bag_record)
-from rig_nodes.analysis.bode import (REJECTIONS, CriticalSpeed, bode_curves,
-                                     find_critical_speeds)
+from rig_nodes.analysis.bag_record import (
+    KEYPHASOR_TOPIC,
+    PROBES_TOPIC,
+    SHAFT_TOPIC,
+    BagRecord,
+    read_bag_record,
+)
+from rig_nodes.analysis.bode import REJECTIONS, CriticalSpeed, bode_curves, find_critical_speeds
 from rig_nodes.analysis.operating_ranges import Ranges, resolve_ranges
 from rig_nodes.analysis.orders import parse_orders, shafts_of
 from rig_nodes.analysis.quality import Quality
 from rig_nodes.analysis.result import OrderTrackResult
-from rig_nodes.analysis.tracker import (DEFAULT_OUTPUT_RATE_HZ, choose_bandwidth,
-                                        record_order_frequencies, record_passband, track_orders)
+from rig_nodes.analysis.tracker import (
+    DEFAULT_OUTPUT_RATE_HZ,
+    choose_bandwidth,
+    record_order_frequencies,
+    record_passband,
+    track_orders,
+)
 from rig_nodes.errors import RigError
 from rig_nodes.units import RPM_PER_RAD_S
 

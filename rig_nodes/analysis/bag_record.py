@@ -21,17 +21,22 @@ from pathlib import Path
 
 import numpy as np
 
+from rig_nodes import contract
 from rig_nodes.analysis.block_pairing import BlockPairer, SequenceWatch, angle_columns
 from rig_nodes.analysis.keyphasor import angle_from_keyphasor
 from rig_nodes.bag import BagDamage, BagDamageWarning, BagReader
 from rig_nodes.errors import RigError
-from rig_nodes.msgs import (SampleBlockData, decode_keyphasor_events, decode_sample_block,
-                            decode_schedule_name)
+from rig_nodes.msgs import (
+    SampleBlockData,
+    decode_keyphasor_events,
+    decode_sample_block,
+    decode_schedule_name,
+)
 
-PROBES_TOPIC = "/rig/probes"
-SHAFT_TOPIC = "/rig/shaft_block"
-KEYPHASOR_TOPIC = "/rig/keyphasor"
-SCHEDULE_TOPIC = "/rig/schedule_state"
+PROBES_TOPIC = contract.rig_name(contract.PROBES)
+SHAFT_TOPIC = contract.rig_name(contract.SHAFT_BLOCK)
+KEYPHASOR_TOPIC = contract.rig_name(contract.KEYPHASOR)
+SCHEDULE_TOPIC = contract.rig_name(contract.SCHEDULE_STATE)
 SAMPLE_BLOCK = "rig_interfaces/msg/SampleBlock"
 KEYPHASOR_EVENTS = "rig_interfaces/msg/KeyphasorEvents"
 SCHEDULE_STATE = "rig_interfaces/msg/ScheduleState"

@@ -21,4 +21,4 @@ class Quality(IntFlag):
 
 def flag_names(flags: int) -> list[str]:
     """Names of the bits set in `flags` (empty list for OK)."""
-    return [q.name for q in Quality if q.value and int(flags) & q.value]
+    return [str(q.name) for q in Quality if q.value and int(flags) & q.value]

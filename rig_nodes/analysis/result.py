@@ -15,7 +15,6 @@ from rig_nodes.errors import RigError
 from rig_nodes.units import RPM_PER_RAD_S
 
 
-
 class AmplitudeViews:
     """Views of a complex amplitude ``A e^{iφ}`` of ``A cos(nΨ + φ)`` (the
     `amplitude` attribute): 0-pk, pk-pk, math phase and Bently lag."""
@@ -106,7 +105,7 @@ class OrderTrackResult(AmplitudeViews):
 
     # -- assembly ------------------------------------------------------------------------
     @classmethod
-    def concatenate(cls, parts: Sequence["OrderTrackResult"]) -> "OrderTrackResult":
+    def concatenate(cls, parts: Sequence[OrderTrackResult]) -> OrderTrackResult:
         """Join results of consecutive `StreamingOrderTracker` calls."""
         parts = list(parts)
         if not parts:
@@ -161,7 +160,8 @@ class OrderTrackResult(AmplitudeViews):
 
     def flags_summary(self) -> dict[str, int]:
         """How many (time, order, channel) estimates carry each flag."""
-        return {q.name: int(np.count_nonzero(self.quality & q.value)) for q in Quality if q.value}
+        return {str(q.name): int(np.count_nonzero(self.quality & q.value))
+                for q in Quality if q.value}
 
     def describe_flags(self, i: int, order: Any, channel: Any) -> list[str]:
         return flag_names(int(self.quality[i, self.order_index(order),

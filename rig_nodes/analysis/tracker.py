@@ -33,8 +33,12 @@ import numpy as np
 from rig_nodes import validation
 from rig_nodes.analysis import bandwidth as bw
 from rig_nodes.analysis import inputs
-from rig_nodes.analysis.decimation import (OVERSAMPLING, DecimationPlan, StreamingDecimator,
-                                           plan_decimation)
+from rig_nodes.analysis.decimation import (
+    OVERSAMPLING,
+    DecimationPlan,
+    StreamingDecimator,
+    plan_decimation,
+)
 from rig_nodes.analysis.kalman import DIFFUSE_PRIOR, KalmanOrderEstimator
 from rig_nodes.analysis.orders import Order, parse_orders, shafts_of
 from rig_nodes.analysis.quality import Quality

@@ -13,8 +13,12 @@ nodes, rosbags or rclpy in tests and tools).
 
 from rig_nodes.bag.metadata import BagMetadata, TopicRecord, read_metadata_file
 from rig_nodes.bag.msgdefs import MessageDefinition, load_definition
-from rig_nodes.bag.qos import (INFINITE_NS, QosProfile, adapt_offer_to_recorded,
-                               adapt_request_to_offers)
+from rig_nodes.bag.qos import (
+                               INFINITE_NS,
+                               QosProfile,
+                               adapt_offer_to_recorded,
+                               adapt_request_to_offers,
+)
 from rig_nodes.bag.reader import BagDamage, BagDamageWarning, BagMessage, BagReader, TopicInfo
 from rig_nodes.bag.writer import BagWriter, WriterOptions, timestamped_bag_path
 

@@ -38,8 +38,13 @@ from pathlib import Path
 from typing import NamedTuple
 
 from rig_nodes.bag import mcap_records as rec
-from rig_nodes.bag.metadata import (METADATA_FILE, NO_START_NS, BagMetadata, TopicRecord,
-                                    read_metadata_file)
+from rig_nodes.bag.metadata import (
+    METADATA_FILE,
+    NO_START_NS,
+    BagMetadata,
+    TopicRecord,
+    read_metadata_file,
+)
 from rig_nodes.bag.msgdefs import MessageDefinition
 from rig_nodes.bag.qos import QosProfile, parse_profiles
 from rig_nodes.errors import RigError

@@ -38,8 +38,14 @@ from mcap.writer import CompressionType, Writer
 
 from rig_nodes import __version__
 from rig_nodes.bag.crash_safe_file import CrashSafeFile
-from rig_nodes.bag.metadata import (METADATA_FILE, NO_START_NS, ROS_DISTRO, BagMetadata,
-                                    TopicRecord, write_metadata_file)
+from rig_nodes.bag.metadata import (
+    METADATA_FILE,
+    NO_START_NS,
+    ROS_DISTRO,
+    BagMetadata,
+    TopicRecord,
+    write_metadata_file,
+)
 from rig_nodes.bag.msgdefs import MessageDefinition, load_definition
 from rig_nodes.bag.qos import QosProfile, dump_profiles
 from rig_nodes.errors import RigError

@@ -21,9 +21,9 @@ def run(args):
     import json
 
     from rig_nodes.cli._common import output_file, rpm
+    from rig_nodes.errors import RigError
     from rig_nodes.model.calibrate import calibrate
     from rig_nodes.model.config import load_rotor_config
-    from rig_nodes.errors import RigError
     from rig_nodes.paths import DEFAULT_ROTOR_CONFIG
     targets = [rpm("--targets", t, low=1.0) for t in args.targets]
     if args.output:

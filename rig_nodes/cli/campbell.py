@@ -1,8 +1,17 @@
 """`rig campbell`: Campbell diagram and critical speeds per excitation."""
 
-from rig_nodes.cli._common import (MAX_CAMPBELL_SPEEDS, MAX_HARMONICS, add_model_options,
-                                   add_speed_law_options, count, emit, load_system, number_arg,
-                                   ratio_of, rpm)
+from rig_nodes.cli._common import (
+    MAX_CAMPBELL_SPEEDS,
+    MAX_HARMONICS,
+    add_model_options,
+    add_speed_law_options,
+    count,
+    emit,
+    load_system,
+    number_arg,
+    ratio_of,
+    rpm,
+)
 
 # Branches tracked: each is matched at every speed and refined at every crossing;
 # 32 covers every oscillatory mode of the lumped model and the FE model's basis.

@@ -54,9 +54,14 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from rig_nodes.launch import (DEFAULT_SIGKILL_TIMEOUT, DEFAULT_SIGTERM_TIMEOUT,
-                                  DEFAULT_UP_TIMEOUT, Launch, parse_launch_arguments,
-                                  read_launch_file)
+    from rig_nodes.launch import (
+        DEFAULT_SIGKILL_TIMEOUT,
+        DEFAULT_SIGTERM_TIMEOUT,
+        DEFAULT_UP_TIMEOUT,
+        Launch,
+        parse_launch_arguments,
+        read_launch_file,
+    )
     from rig_nodes.ros_env import ros_environment
     from rig_nodes.validation import number
 

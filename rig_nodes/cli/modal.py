@@ -1,7 +1,15 @@
 """`rig modal`: natural frequencies, whirl, damping and mode characters."""
 
-from rig_nodes.cli._common import (add_model_options, add_speed_law_options, count, emit,
-                                   load_system, number_arg, ratio_of, rpm)
+from rig_nodes.cli._common import (
+    add_model_options,
+    add_speed_law_options,
+    count,
+    emit,
+    load_system,
+    number_arg,
+    ratio_of,
+    rpm,
+)
 
 
 def register(sub):

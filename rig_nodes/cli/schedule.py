@@ -12,8 +12,15 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from rig_nodes.cli.speed import (Interrupted, add_ros_arguments, check_namespace, check_timeout,
-                                 no_node_message, ros_session)
+from rig_nodes import contract
+from rig_nodes.cli.speed import (
+    Interrupted,
+    add_ros_arguments,
+    check_namespace,
+    check_timeout,
+    no_node_message,
+    ros_session,
+)
 from rig_nodes.errors import RigError
 
 #: How long the node may take to show up before `rig schedule` says it is waiting, s.
@@ -76,8 +83,9 @@ def run(args) -> int:
         return _run(args, sent)
     except KeyboardInterrupt:
         # before the session's handler is in place, or a second Ctrl-C while canceling
+        state_topic = contract.rig_name(contract.SCHEDULE_STATE)
         print("rig schedule: interrupted again before the cancel was confirmed; check "
-              "/rig/schedule_state" if sent else "rig schedule: interrupted, nothing sent",
+              f"{state_topic}" if sent else "rig schedule: interrupted, nothing sent",
               flush=True)
         return EXIT_INTERRUPTED
 

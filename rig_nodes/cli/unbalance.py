@@ -1,8 +1,17 @@
 """`rig unbalance`: steady-state unbalance response (Bode data) over a speed sweep."""
 
-from rig_nodes.cli._common import (MAX_UNBALANCE_SPEEDS, MAX_UNBALANCES, add_model_options,
-                                   add_speed_law_options, count, emit, load_system, number_arg,
-                                   ratio_of, rpm)
+from rig_nodes.cli._common import (
+    MAX_UNBALANCE_SPEEDS,
+    MAX_UNBALANCES,
+    add_model_options,
+    add_speed_law_options,
+    count,
+    emit,
+    load_system,
+    number_arg,
+    ratio_of,
+    rpm,
+)
 
 
 def register(sub):
@@ -43,8 +52,8 @@ def run(args):
 
     from rig_nodes import validation as v
     from rig_nodes.model.config import check_eccentricity
-    from rig_nodes.units import RAD_S_PER_RPM
     from rig_nodes.model.unbalance import default_unbalances, unbalance_response
+    from rig_nodes.units import RAD_S_PER_RPM
     lo, hi = rpm("--lp-min", args.lp_min), rpm("--lp-max", args.lp_max, low=1.0)
     if hi <= lo:
         raise v.fail("--lp-max", hi, f"must be greater than --lp-min ({lo:g} r/min)")

@@ -19,11 +19,22 @@ processes (`manager`, `process`). Modules:
 Nothing here imports rclpy at import time.
 """
 
-from rig_nodes.launch.description import (LaunchArgument, LaunchDescription, NodeSpec,
-                                          ParamFile, ParamValue, ProcessSpec)
+from rig_nodes.launch.description import (
+                                          LaunchArgument,
+                                          LaunchDescription,
+                                          NodeSpec,
+                                          ParamFile,
+                                          ParamValue,
+                                          ProcessSpec,
+)
 from rig_nodes.launch.frontend import parse_launch_arguments, read_launch_file
-from rig_nodes.launch.manager import (DEFAULT_SIGKILL_TIMEOUT, DEFAULT_SIGTERM_TIMEOUT,
-                                      DEFAULT_UP_TIMEOUT, Launch, LaunchError)
+from rig_nodes.launch.manager import (
+                                          DEFAULT_SIGKILL_TIMEOUT,
+                                          DEFAULT_SIGTERM_TIMEOUT,
+                                          DEFAULT_UP_TIMEOUT,
+                                          Launch,
+                                          LaunchError,
+)
 from rig_nodes.launch.process import ProcessResult
 
 __all__ = [

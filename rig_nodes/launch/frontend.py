@@ -48,9 +48,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from rig_nodes.errors import ConfigError
-from rig_nodes.launch.description import (OUTPUT_MODES, LaunchArgument, LaunchDescription,
-                                          NodeSpec, Param, ParamFile, ParamValue, ProcessSpec,
-                                          check_param_value, guess_param_value)
+from rig_nodes.launch.description import (
+    OUTPUT_MODES,
+    LaunchArgument,
+    LaunchDescription,
+    NodeSpec,
+    Param,
+    ParamFile,
+    ParamValue,
+    ProcessSpec,
+    check_param_value,
+    guess_param_value,
+)
 from rig_nodes.launch.packages import find_package_share, node_module
 from rig_nodes.launch.substitutions import SubstitutionContext, substitute
 from rig_nodes.launch.yaml_tree import YNode, load_yaml_tree
@@ -132,7 +141,7 @@ class _Scope:
     env: dict[str, str | None]            # set_env / unset_env for processes after it
     ros_namespace: str | None
 
-    def copy(self) -> "_Scope":
+    def copy(self) -> _Scope:
         return _Scope(dict(self.variables), dict(self.env), self.ros_namespace)
 
 

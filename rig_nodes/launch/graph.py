@@ -41,7 +41,7 @@ class GraphWatcher:
         self._executor = None
         self._ready: set[str] = set()
 
-    def __enter__(self) -> "GraphWatcher":
+    def __enter__(self) -> GraphWatcher:
         for key in DISCOVERY_VARIABLES:
             if key in self.env and os.environ.get(key) != self.env[key]:
                 os.environ[key] = self.env[key]

@@ -104,7 +104,7 @@ class Launch:
         self._lock = threading.Lock()
 
     # --- context manager -----------------------------------------------------------------
-    def __enter__(self) -> "Launch":
+    def __enter__(self) -> Launch:
         self.start()
         return self
 

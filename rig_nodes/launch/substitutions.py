@@ -29,7 +29,7 @@ _IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_-]*")
 @dataclass(frozen=True)
 class Substitution:
     name: str
-    args: tuple[tuple["Part", ...], ...]    # each argument is itself a template
+    args: tuple[tuple[Part, ...], ...]    # each argument is itself a template
 
 
 Part = str | Substitution

@@ -11,8 +11,12 @@ from rig_nodes.model.config import RotorConfig, load_rotor_config
 from rig_nodes.model.lumped import build_lumped
 from rig_nodes.model.modal import RAD_S_PER_RPM, ModalResult, Mode, mac, modal_analysis
 from rig_nodes.model.system import RotorSystem
-from rig_nodes.model.unbalance import (Unbalance, UnbalanceResponse, default_unbalances,
-                                       unbalance_response)
+from rig_nodes.model.unbalance import (
+                                       Unbalance,
+                                       UnbalanceResponse,
+                                       default_unbalances,
+                                       unbalance_response,
+)
 
 __all__ = ["CampbellResult", "CriticalSpeed", "campbell", "RotorConfig", "load_rotor_config",
            "build_lumped", "RAD_S_PER_RPM", "ModalResult", "Mode", "mac", "modal_analysis",

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -21,13 +22,13 @@ from rig_nodes.errors import RigError
 from rig_nodes.model.campbell import campbell
 from rig_nodes.model.config import RotorConfig, write_with_values
 from rig_nodes.model.lumped import build_lumped
-from rig_nodes.units import RAD_S_PER_RPM
 from rig_nodes.model.plausibility import MAX_RPM, check_modes
+from rig_nodes.units import RAD_S_PER_RPM
 
 TABLE1_RPM = (3528.0, 4524.0)
 DEFAULT_PARAMS = ("B3", "B4")
 # Calibration group -> config value paths it scales.
-GROUPS = {
+GROUPS: dict[str, list[tuple[str, ...]]] = {
     "B1": [("supports", "B1", "ky"), ("supports", "B1", "kz")],
     "B2": [("supports", "B2", "ky"), ("supports", "B2", "kz")],
     "B3": [("supports", "B3", "ky"), ("supports", "B3", "kz")],
@@ -136,7 +137,8 @@ def calibrate(cfg: RotorConfig, targets_rpm=TABLE1_RPM, params=DEFAULT_PARAMS,
     factors = {p: float(math.exp(x)) for p, x in zip(params, sol.x)}
     new = scaled(cfg, factors)
     achieved = forward_lp_criticals(new, max_rpm, n_speeds=120, ratio=ratio)[:len(targets)]
-    if len(achieved) < len(targets) or max(abs(a / t - 1) for a, t in zip(achieved, targets)) > 1e-3:
+    worst = max((abs(a / t - 1) for a, t in zip(achieved, targets)), default=math.inf)
+    if len(achieved) < len(targets) or worst > 1e-3:
         raise RigError(f"calibration of {', '.join(params)} did not reach the targets "
                        f"{list(targets)} r/min (model gives "
                        f"{[round(float(a), 1) for a in achieved]}); "
@@ -149,7 +151,7 @@ def calibrate(cfg: RotorConfig, targets_rpm=TABLE1_RPM, params=DEFAULT_PARAMS,
 def value_bounds(path: tuple) -> tuple[float, float]:
     """The config's plausible range of a calibrated value (config.py)."""
     from rig_nodes.model import config as c
-    spec = {"supports": c.SUPPORT_PARAMS, "inter_shaft_bearing": c.INTER_SHAFT_PARAMS,
+    spec: Any = {"supports": c.SUPPORT_PARAMS, "inter_shaft_bearing": c.INTER_SHAFT_PARAMS,
             "coupling": c.COUPLING_PARAMS, "hp_shaft": c.HP_SHAFT_PARAMS,
             "lpt_shaft": c.LPT_SHAFT_PARAMS}[path[0]]
     return {key: bounds for key, _, bounds in spec}[path[-1]]

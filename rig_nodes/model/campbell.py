@@ -25,10 +25,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rig_nodes.model.characters import mode_character
 from rig_nodes.errors import RigError
-from rig_nodes.model.modal import (RAD_S_PER_RPM, eigen, forward_fraction, iter_eigen, mac,
-                                   make_mode)
+from rig_nodes.model.characters import mode_character
+from rig_nodes.model.modal import RAD_S_PER_RPM, eigen, forward_fraction, iter_eigen, mac, make_mode
 from rig_nodes.model.system import RotorSystem
 
 Excitation = tuple[str, int]      # ("LP" | "HP", harmonic n)
@@ -203,7 +202,7 @@ def campbell(system: RotorSystem, lp_speeds: np.ndarray, *, ratio: float | None 
         speeds = lp if source == "LP" else hp
         for j in range(n_modes):
             g = freqs[:, j] - order * speeds / (2 * math.pi)
-            for k in np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)[0]:
+            for k in map(int, np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)[0]):
                 c = _refine(system, law, source, order, j, lp, 2 * math.pi * g, k,
                             shapes[k][:, j], damped)
                 line_hz = order * (c.lp_rpm if source == "LP" else c.hp_rpm) / 60
@@ -257,12 +256,12 @@ def _refine(system, law, source, order, branch, lp, g_grid, k, ref_shape,
     else:
         from scipy.optimize import brentq
         try:
-            omega = brentq(lambda w: g(w)[0], lo, hi, xtol=tol)
+            omega = float(brentq(lambda w: g(w)[0], lo, hi, xtol=tol))
         except ValueError:
             pass   # a veering pair confused the shape matching: keep the Newton estimate
     _, lam, vec = g(omega)
     mode = make_mode(system, branch, lam, vec)
-    return CriticalSpeed(lp_rpm=omega / RAD_S_PER_RPM,
+    return CriticalSpeed(lp_rpm=float(omega) / RAD_S_PER_RPM,
                          hp_rpm=float(law(omega)) / RAD_S_PER_RPM, excitation=source,
                          order=order, whirl=mode.whirl, mode=mode.character, branch=branch,
                          frequency_hz=mode.frequency_hz, damping_ratio=mode.damping_ratio)

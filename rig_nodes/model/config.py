@@ -137,7 +137,7 @@ class RotorConfig:
     raw: dict = field(default_factory=dict, repr=False, compare=False)
     extra: dict = field(default_factory=dict, repr=False, compare=False)
 
-    def with_changes(self, **changes) -> "RotorConfig":
+    def with_changes(self, **changes) -> RotorConfig:
         return replace(self, **changes)
 
 
@@ -321,14 +321,14 @@ def write_with_values(src: str | Path, dst: str | Path, values: dict[tuple, floa
     """
     text = Path(src).read_text()
     root = yaml.compose(text)
-    spans = []
+    spans: list[tuple[int, int, str]] = []
     for path, new in values.items():
         node = root
         for key in path:
             node = _child(node, key, path)
         spans.append((node.start_mark.index, node.end_mark.index, _fmt(new)))
-    for start, end, new in sorted(spans, reverse=True):
-        text = text[:start] + new + text[end:]
+    for start, end, replacement in sorted(spans, reverse=True):
+        text = text[:start] + replacement + text[end:]
     Path(dst).write_text(text)
 
 

@@ -59,6 +59,8 @@ class Attachment:
 class Element:
     """Base: no local matrices; subclasses override what they have."""
 
+    name: str                  # every element is named (a dataclass field of each subclass)
+
     def transform(self, n_dof: int) -> np.ndarray:
         raise NotImplementedError
 

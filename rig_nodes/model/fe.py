@@ -42,12 +42,18 @@ import numpy as np
 from rig_nodes import validation as v
 from rig_nodes.errors import ConfigError
 from rig_nodes.model.config import DISC_ROTOR, GROUND_SUPPORT_DISC, RotorConfig
-from rig_nodes.model.elements import Attachment, GroundSupport, InterShaftBearing, RigidDisc
+from rig_nodes.model.elements import (
+    Attachment,
+    Element,
+    GroundSupport,
+    InterShaftBearing,
+    RigidDisc,
+)
 from rig_nodes.model.fe_beam import ShaftElement
 from rig_nodes.model.fe_config import ROTOR_SECTIONS, FEConfig
 from rig_nodes.model.fe_reduction import with_basis
 from rig_nodes.model.registry import MODEL_BUILDERS
-from rig_nodes.model.system import ROTORS, DiscInfo, RotorSystem, build_system
+from rig_nodes.model.system import ROTORS, DiscInfo, RotorSystem, build_system, dofs4
 
 DOF_NAMES = ("y", "z", "theta_y", "theta_z")
 # Planes closer than this (m) are one node.
@@ -117,7 +123,7 @@ def build_fe(cfg: RotorConfig, fe: FEConfig | None = None, name: str = "fe") -> 
     nodes, dof = {}, 0
     for rotor in ROTORS:
         x = _rotor_mesh(cfg, fe, rotor)
-        nodes[rotor] = (x, [tuple(range(dof + 4 * i, dof + 4 * i + 4)) for i in range(len(x))])
+        nodes[rotor] = (x, [dofs4(range(dof + 4 * i, dof + 4 * i + 4)) for i in range(len(x))])
         dof += 4 * len(x)
     n_dof = dof
 
@@ -127,7 +133,7 @@ def build_fe(cfg: RotorConfig, fe: FEConfig | None = None, name: str = "fe") -> 
         i = int(np.argmin(np.abs(xs - x)))
         return Attachment(ids[i], 0.0 if abs(xs[i] - x) <= PLANE_TOL else x - xs[i])
 
-    elements = []
+    elements: list[Element] = []
     for rotor in ROTORS:
         xs, ids = nodes[rotor]
         for i in range(len(xs) - 1):
@@ -135,7 +141,8 @@ def build_fe(cfg: RotorConfig, fe: FEConfig | None = None, name: str = "fe") -> 
             elements.append(ShaftElement(f"{rotor}.{section.name}.{i}", rotor, ids[i], ids[i + 1],
                                          xs[i + 1] - xs[i], section.tube, shear=fe.shear,
                                          rotary_inertia=fe.rotary_inertia))
-    masses = disc_masses(cfg, fe, elements) if fe.shaft_mass == "from_discs" else {
+    shafts = [e for e in elements if isinstance(e, ShaftElement)]   # all of them, so far
+    masses = disc_masses(cfg, fe, shafts) if fe.shaft_mass == "from_discs" else {
         n: p.mass for n, p in cfg.discs.items()}
     discs = {}
     for dname, p in cfg.discs.items():
@@ -165,7 +172,8 @@ def build_fe(cfg: RotorConfig, fe: FEConfig | None = None, name: str = "fe") -> 
     return with_basis(system, fe.reduction_modes)
 
 
-def disc_masses(cfg: RotorConfig, fe: FEConfig, shafts: list[ShaftElement]) -> dict[str, float]:
+def disc_masses(cfg: RotorConfig, fe: FEConfig, shafts: list[ShaftElement]
+                ) -> dict[str, float]:
     """Disc masses with the shafts' mass taken out of them (``shaft_mass: from_discs``).
 
     The lumped model puts each rotor's whole mass into its discs (Eq. 1 has disc

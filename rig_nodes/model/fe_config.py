@@ -117,7 +117,7 @@ def parse_fe_section(raw, where: str = "fe") -> FEConfig:
 
 def _count(where: str, raw, low: int, high: int) -> int:
     """An integer {value, unit: "1"} parameter; the message shows the value as written."""
-    return _param(where, raw, "1", (low, high), integer=True)
+    return int(_param(where, raw, "1", (low, high), integer=True))
 
 
 def _material(where: str, name: str, raw) -> Material:
@@ -131,7 +131,7 @@ def _sections(where: str, raw, materials: dict[str, Material],
               disc_names: tuple[str, ...]) -> tuple[SectionSpec, ...]:
     if not isinstance(raw, list) or not raw:
         raise v.fail(where, raw, "must be a list of sections from front to rear")
-    out = []
+    out: list[SectionSpec] = []
     for i, s in enumerate(raw):
         w = f"{where}[{i}]"
         v.check_keys(w, s, SECTION_KEYS)

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from rig_nodes.model.elements import RigidDisc
-from rig_nodes.model.system import ROTORS, DiscInfo, RotorSystem, assemble
+from rig_nodes.model.system import ROTORS, DiscInfo, RotorSystem, assemble, dofs4
 
 
 def rotor_dofs(system: RotorSystem, rotor: str) -> list[int]:
@@ -50,10 +50,11 @@ def condensed_stiffness(system: RotorSystem, masters: list[int]) -> np.ndarray:
 
 
 def transformed(system: RotorSystem, t: np.ndarray, masters: list[int], name: str,
-                mass: np.ndarray | None = None, gyro: dict | None = None) -> RotorSystem:
+                mass: np.ndarray | None = None,
+                gyro: dict[str, np.ndarray] | None = None) -> RotorSystem:
     """The system in coordinates q_m with q = T q_m (M, G replaceable, e.g. discs only)."""
     pos = {d: j for j, d in enumerate(masters)}
-    discs = {n: DiscInfo(d.name, d.rotor, d.x, tuple(pos[i] for i in d.dofs), d.mass,
+    discs = {n: DiscInfo(d.name, d.rotor, d.x, dofs4(pos[i] for i in d.dofs), d.mass,
                          d.diametral_inertia, d.polar_inertia)
              for n, d in system.discs.items() if all(i in pos for i in d.dofs)}
     keep = [j for j, c in enumerate(system.probe_channels)

@@ -14,15 +14,23 @@ axial positions in the config, so lengths and offsets cannot disagree.
 from __future__ import annotations
 
 from rig_nodes.model.config import DISC_NAMES, RotorConfig, load_rotor_config
-from rig_nodes.model.elements import (Attachment, BeamConnector, FlexibleShaftStation,
-                                      GroundSupport, InterShaftBearing, RigidDisc)
+from rig_nodes.model.elements import (
+    Attachment,
+    BeamConnector,
+    Element,
+    FlexibleShaftStation,
+    GroundSupport,
+    InterShaftBearing,
+    RigidDisc,
+)
 from rig_nodes.model.system import DiscInfo, RotorSystem, build_system
 
 DOF_NAMES = ("y", "z", "theta_y", "theta_z")
 
 
 def disc_dofs(index: int) -> tuple[int, int, int, int]:
-    return tuple(range(4 * index, 4 * index + 4))
+    first = 4 * index
+    return (first, first + 1, first + 2, first + 3)
 
 
 def lumped_elements(cfg: RotorConfig) -> list:
@@ -32,7 +40,7 @@ def lumped_elements(cfg: RotorConfig) -> list:
     def at(disc: str, x: float) -> Attachment:
         return Attachment(dofs[disc], x - d[disc].x)
 
-    elements = [RigidDisc(name, p.rotor, at(name, p.x), p.mass, p.diametral_inertia,
+    elements: list[Element] = [RigidDisc(name, p.rotor, at(name, p.x), p.mass, p.diametral_inertia,
                           p.polar_inertia) for name, p in d.items()]
     for s in cfg.supports.values():
         elements.append(GroundSupport(s.name, at(s.disc, s.x), s.ky, s.kz, s.cy, s.cz))

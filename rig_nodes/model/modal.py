@@ -84,7 +84,8 @@ class ModalResult:
                  f"{'mode':>4} {'f_d [Hz]':>10} {'f_n [Hz]':>10} {'zeta':>8} {'log dec':>8} "
                  f"{'whirl':>9}  character"]
         for m in self.modes:
-            lines.append(f"{m.index + 1:>4} {m.frequency_hz:>10.2f} {m.undamped_frequency_hz:>10.2f} "
+            lines.append(f"{m.index + 1:>4} {m.frequency_hz:>10.2f} "
+                         f"{m.undamped_frequency_hz:>10.2f} "
                          f"{m.damping_ratio:>8.4f} {m.log_decrement:>8.4f} {m.whirl:>9}  "
                          f"{m.character}")
         return "\n".join(lines)

@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+# Files only, never a window (no display needed): the non-interactive backend.
+plt.switch_backend("Agg")
 
-WHIRL_STYLE = {"forward": dict(color="tab:blue", ls="-"),
+WHIRL_STYLE: dict[str, dict[str, Any]] = {"forward": dict(color="tab:blue", ls="-"),
                "backward": dict(color="tab:orange", ls="--")}
 
 

@@ -10,7 +10,9 @@ Equation of motion:
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -35,7 +37,7 @@ class RotorSystem:
     C: np.ndarray
     G: dict[str, np.ndarray]              # per rotor, per unit spin speed (rad/s)
     speed_ratio: float                    # default HP/LP ratio
-    discs: dict[str, "DiscInfo"]
+    discs: dict[str, DiscInfo]
     probe_channels: list[Channel]
     probe_matrix: np.ndarray              # (n_probe_channels, n_dof): displacement, m
     bearing_channels: list[Channel]
@@ -56,7 +58,7 @@ class RotorSystem:
     def gyroscopic(self, omega_lp: float, omega_hp: float) -> np.ndarray:
         return omega_lp * self.G["LP"] + omega_hp * self.G["HP"]
 
-    def solver_matrices(self) -> "RotorSystem | Projection":
+    def solver_matrices(self) -> RotorSystem | Projection:
         """What the solvers work on: the system itself, or its projection on `basis`."""
         if self.basis is None:
             return self
@@ -94,8 +96,9 @@ class Projection:
     G: dict[str, np.ndarray]
 
     @classmethod
-    def of(cls, system: RotorSystem) -> "Projection":
+    def of(cls, system: RotorSystem) -> Projection:
         b = system.basis
+        assert b is not None, "a projection needs the system's basis"
         return cls(basis=b, M=b.T @ system.M @ b, K=b.T @ system.K @ b, C=b.T @ system.C @ b,
                    G={r: b.T @ g @ b for r, g in system.G.items()})
 
@@ -111,7 +114,7 @@ class DiscInfo:
     polar_inertia: float
 
 
-def build_system(name: str, elements: list[Element], n_dof: int, discs: dict[str, DiscInfo],
+def build_system(name: str, elements: Sequence[Element], n_dof: int, discs: dict[str, DiscInfo],
                  probes: list[tuple], speed_ratio: float = 1.0,
                  dof_labels: list[str] | None = None,
                  stations: dict | None = None) -> RotorSystem:
@@ -123,12 +126,14 @@ def build_system(name: str, elements: list[Element], n_dof: int, discs: dict[str
     from rig_nodes.model.elements import FlexibleShaftStation, GroundSupport, InterShaftBearing
     mats = assemble(elements, n_dof)
     probe_channels, rows = [], []
-    for station, at, *rotor in probes:
+    for station, at, *rest in probes:
         rows.append(probe_rows(at, n_dof))
-        rotor = rotor[0] if rotor else ""
-        probe_channels += [Channel(f"{station}_x", "m", rotor), Channel(f"{station}_y", "m", rotor)]
-    bearings = sorted((e for e in elements if isinstance(e, (GroundSupport, InterShaftBearing))),
-                      key=lambda e: e.name)
+        rotor = rest[0] if rest else ""
+        probe_channels += [Channel(f"{station}_x", "m", rotor),
+                           Channel(f"{station}_y", "m", rotor)]
+    bearings: list[Element] = sorted(
+        (e for e in elements if isinstance(e, (GroundSupport, InterShaftBearing))),
+        key=lambda e: e.name)
     shafts = [e for e in elements if isinstance(e, FlexibleShaftStation)]
     b_channels, b_k, b_c = bearing_rows(bearings, n_dof, shafts)
     return RotorSystem(
@@ -139,14 +144,21 @@ def build_system(name: str, elements: list[Element], n_dof: int, discs: dict[str
         bearing_channels=b_channels,
         bearing_stiffness_map=b_k if len(b_k) else np.zeros((0, n_dof)),
         bearing_damping_map=b_c if len(b_c) else np.zeros((0, n_dof)),
-        stations=stations or {}, elements=elements)
+        stations=stations or {}, elements=list(elements))
 
 
-def assemble(elements: list[Element], n_dof: int) -> dict[str, np.ndarray]:
-    """Sum Tᵀ k T over elements; gyroscopic matrices are kept per rotor."""
-    out = {"M": np.zeros((n_dof, n_dof)), "K": np.zeros((n_dof, n_dof)),
-           "C": np.zeros((n_dof, n_dof)),
-           "G": {r: np.zeros((n_dof, n_dof)) for r in ROTORS}}
+def dofs4(dofs: Iterable[int]) -> tuple[int, int, int, int]:
+    """The four DOF indices (y, z, theta_y, theta_z) of a node or disc."""
+    a, b, c, d = dofs
+    return (a, b, c, d)
+
+
+def assemble(elements: Sequence[Element], n_dof: int) -> dict[str, Any]:
+    """Sum Tᵀ k T over elements; gyroscopic matrices are kept per rotor ("G": rotor ->
+    matrix; "M", "K", "C": matrices)."""
+    out: dict[str, Any] = {"M": np.zeros((n_dof, n_dof)), "K": np.zeros((n_dof, n_dof)),
+                           "C": np.zeros((n_dof, n_dof)),
+                           "G": {r: np.zeros((n_dof, n_dof)) for r in ROTORS}}
     for el in elements:
         t = el.transform(n_dof)
         for key, local in (("M", el.local_mass()), ("K", el.local_stiffness()),
@@ -165,14 +177,15 @@ def probe_rows(at: Attachment, n_dof: int) -> np.ndarray:
     return at.transform(n_dof)[:2]
 
 
-def bearing_rows(elements: list[Element], n_dof: int, shafts=()):
+def bearing_rows(elements: Sequence[Element], n_dof: int, shafts: Sequence[Any] = ()
+                 ) -> tuple[list[Channel], np.ndarray, np.ndarray]:
     """Force channels (y, z) of each support: force the rotor puts on the support.
 
     A support at the end of a pinned flexible shaft also carries the shaft's
     end reaction. For B4 the channel is the force the LP rotor exerts on the HP
     rotor (k (q_LP − q_HP) at the bearing plane), i.e. the force between the rotors.
     """
-    reactions = {}
+    reactions: dict[str, Any] = {}
     for shaft in shafts:
         start, end = shaft.end_reactions(n_dof)
         for name, rows in ((shaft.start_support, start), (shaft.end_support, end)):
@@ -181,6 +194,7 @@ def bearing_rows(elements: list[Element], n_dof: int, shafts=()):
     channels, kmap, cmap = [], [], []
     for el in elements:
         kl, cl = el.local_stiffness(), el.local_damping()
+        assert kl is not None and cl is not None, f"{el.name}: a bearing has k and c"
         t = el.transform(n_dof)[:2]
         extra = reactions.get(el.name, np.zeros((2, n_dof)))
         for row, axis in enumerate("yz"):

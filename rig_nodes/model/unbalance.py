@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rig_nodes.model.config import RotorConfig, UnbalanceParams
-from rig_nodes.units import RAD_S_PER_RPM
 from rig_nodes.model.system import RotorSystem
+from rig_nodes.units import RAD_S_PER_RPM
 
 ORDERS = ("1xLP", "1xHP")
 SOLVE_BYTES = 32 << 20       # one stacked batch of dynamic stiffness matrices (a few copies live)
@@ -28,7 +28,7 @@ class Unbalance:
     phase_deg: float = 0.0  # heavy spot from the keyphasor mark, spin direction
 
     @classmethod
-    def from_config(cls, u: UnbalanceParams) -> "Unbalance":
+    def from_config(cls, u: UnbalanceParams) -> Unbalance:
         return cls(u.disc, u.amount, u.phase_deg)
 
 
@@ -100,7 +100,8 @@ class UnbalanceResponse:
                "hp_rpm": self.hp_rpm.tolist(),
                "unbalances": [u.__dict__ for u in self.unbalances],
                "conventions": {"amplitude": "0-pk and pk-pk", "math_phase_deg":
-                               "u = A cos(Psi + phi)", "phase_lag_deg": "Bently lag = (-phi) mod 360"},
+                               "u = A cos(Psi + phi)",
+                               "phase_lag_deg": "Bently lag = (-phi) mod 360"},
                "probes_um": {}, "bearing_forces_N": {}}
         for order in ORDERS:
             p = self.probes(order)

@@ -39,8 +39,7 @@ from rig_nodes.model.fe import build_fe, equivalent_bearings, fe_config_of
 from rig_nodes.model.fe_beam import ShaftElement, TubeSection, shear_parameter
 from rig_nodes.model.fe_fit import static_mismatch
 from rig_nodes.model.fe_reduction import planar_modes
-from rig_nodes.model.fe_subsystems import (massless_shafts, rotor_alone, rotor_dofs,
-                                            static_transform)
+from rig_nodes.model.fe_subsystems import massless_shafts, rotor_alone, rotor_dofs, static_transform
 from rig_nodes.model.lumped import build_lumped
 from rig_nodes.model.modal import ModalResult, mac, make_mode
 from rig_nodes.model.system import RotorSystem

@@ -18,19 +18,42 @@ and what is allowed, so a caller can count the message as malformed and go on.
 """
 
 from rig_nodes.msgs.cdr import CdrReader, CdrWriter, decode, encode
-from rig_nodes.msgs.layouts import (JOINT_STATE, JOINT_STATE_TYPE, KEYPHASOR_EVENTS,
-                                    KEYPHASOR_EVENTS_TYPE, ORDER_TRACK, ORDER_TRACK_ARRAY,
-                                    ORDER_TRACK_ARRAY_TYPE, SAMPLE_BLOCK, SAMPLE_BLOCK_TYPE,
-                                    SCHEDULE_STATE, SCHEDULE_STATE_TYPE)
-from rig_nodes.msgs.order_tracks import (TRACK_FLOATS, OrderTrackArrayData,
-                                         OrderTrackArrayEncoder, OrderTrackRow,
-                                         decode_order_track_array, order_track_array_values)
-from rig_nodes.msgs.sample_block import (SampleBlockData, SampleBlockEncoder,
-                                         decode_sample_block, sample_block_values)
+from rig_nodes.msgs.layouts import (
+                                    JOINT_STATE,
+                                    JOINT_STATE_TYPE,
+                                    KEYPHASOR_EVENTS,
+                                    KEYPHASOR_EVENTS_TYPE,
+                                    ORDER_TRACK,
+                                    ORDER_TRACK_ARRAY,
+                                    ORDER_TRACK_ARRAY_TYPE,
+                                    SAMPLE_BLOCK,
+                                    SAMPLE_BLOCK_TYPE,
+                                    SCHEDULE_STATE,
+                                    SCHEDULE_STATE_TYPE,
+)
+from rig_nodes.msgs.order_tracks import (
+                                    TRACK_FLOATS,
+                                    OrderTrackArrayData,
+                                    OrderTrackArrayEncoder,
+                                    OrderTrackRow,
+                                    decode_order_track_array,
+                                    order_track_array_values,
+)
+from rig_nodes.msgs.sample_block import (
+                                    SampleBlockData,
+                                    SampleBlockEncoder,
+                                    decode_sample_block,
+                                    sample_block_values,
+)
 from rig_nodes.msgs.schedule_state import decode_schedule_name
-from rig_nodes.msgs.shafts import (JointStateData, KeyphasorData, decode_joint_state,
-                                   decode_keyphasor_events, joint_state_values,
-                                   keyphasor_values)
+from rig_nodes.msgs.shafts import (
+                                    JointStateData,
+                                    KeyphasorData,
+                                    decode_joint_state,
+                                    decode_keyphasor_events,
+                                    joint_state_values,
+                                    keyphasor_values,
+)
 from rig_nodes.msgs.stamps import stamp_fields
 
 __all__ = [

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import struct
 from collections.abc import Mapping, Sequence
-from typing import Any, Union
+from typing import Any
 
 import numpy as np
 
@@ -46,7 +46,7 @@ PRIMITIVES: dict[str, struct.Struct] = {
 _U32, _U64, _F64, _I32 = (PRIMITIVES[k] for k in ("uint32", "uint64", "float64", "int32"))
 
 Layout = tuple[tuple[str, Any], ...]
-Kind = Union[str, Layout, list]
+Kind = str | Layout | list
 
 
 class CdrReader:

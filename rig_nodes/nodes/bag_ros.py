@@ -7,20 +7,19 @@ stays free of ROS and the two nodes stay thin.
 from __future__ import annotations
 
 import importlib
-import signal
-import sys
-import threading
-from collections.abc import Callable
 from typing import Any
 
-import rclpy
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.duration import Duration
-from rclpy.node import Node
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile,
-                       ReliabilityPolicy)
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    LivelinessPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+)
 
-from rig_nodes.bag import INFINITE_NS, QosProfile as BagQos
+from rig_nodes.bag import INFINITE_NS
+from rig_nodes.bag import QosProfile as BagQos
 from rig_nodes.bag.msgdefs import split_type_name
 from rig_nodes.errors import RigError
 

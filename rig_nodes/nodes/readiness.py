@@ -53,7 +53,8 @@ class Readiness:
     def __init__(self, node: Node, peers: str | tuple[str, ...],
                  endpoints: Mapping[str, object]):
         """``peers``: the node's checked `peers` parameter (the launch's rig nodes, ()
-        when the node runs alone; its text is parsed); ``endpoints``: topic name (absolute) -> this node's rclpy
+        when the node runs alone; its text is parsed); ``endpoints``: topic name
+        (absolute) -> this node's rclpy
         publisher or subscription on it (read at each check: a node that creates its
         endpoints as it goes, such as the recorder, passes the dict it fills)."""
         self.node = node

@@ -72,8 +72,15 @@ from pathlib import Path
 from typing import Any
 
 from rig_nodes import contract
-from rig_nodes.bag import (BagWriter, MessageDefinition, QosProfile, WriterOptions,
-                           adapt_request_to_offers, load_definition, timestamped_bag_path)
+from rig_nodes.bag import (
+    BagWriter,
+    MessageDefinition,
+    QosProfile,
+    WriterOptions,
+    adapt_request_to_offers,
+    load_definition,
+    timestamped_bag_path,
+)
 from rig_nodes.errors import RigError
 from rig_nodes.nodes import bag_ros, runtime
 from rig_nodes.nodes.readiness import Readiness

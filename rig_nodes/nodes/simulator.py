@@ -111,11 +111,13 @@ class SimulatorNode(runtime.RigNode):
         self._diag_wall = self.wall_start
         self._diag_sim = self.sim.time
         self.rtf = 0.0
+        pacing = (f"real time x{p['realtime_rate']:g}" if p["realtime"] else
+                  "batch (as fast as subscribers take)")
         source = f"schedule {self.schedule.label!r}" if self.schedule else \
             f"{self.resolve_topic_name(contract.SPEED_SETPOINT)}"
         self.get_logger().info(
             f"ready: {p['model']} model, {self.cfg.sample_rate_hz:g} Hz, blocks of "
-            f"{self.cfg.block_size}, {'real time x%g' % p['realtime_rate'] if p['realtime'] else 'batch (as fast as subscribers take)'}, "
+            f"{self.cfg.block_size}, {pacing}, "
             f"speeds from {source}")
 
     # --- parameters ------------------------------------------------------------------
@@ -153,7 +155,7 @@ class SimulatorNode(runtime.RigNode):
     def _not_wired(self) -> list[str]:
         missing = self.readiness.missing()
         missing += [f"{p} not ready" for p in self.readiness.peers_not_ready()]
-        want = self.settings["min_subscribers"]          # a bare simulator started by hand or a test
+        want = self.settings["min_subscribers"]    # a bare simulator started by hand or a test
         have = self.pub[contract.PROBES].get_subscription_count()
         if have < want:
             missing.append(f"{have} of {want} subscribers of "
@@ -242,7 +244,8 @@ class SimulatorNode(runtime.RigNode):
 
     def pace(self) -> None:
         if self.settings["realtime"]:
-            due = self.wall_start + (self.sim.time - self.sim_start) / self.settings["realtime_rate"]
+            rate = self.settings["realtime_rate"]
+            due = self.wall_start + (self.sim.time - self.sim_start) / rate
             delay = due - time.monotonic()
             if delay > 0:
                 time.sleep(delay)

@@ -60,8 +60,7 @@ from rig_nodes.nodes.readiness import Readiness
 from rig_nodes.nodes.speed_params import SpeedNodeParams
 from rig_nodes.parameters import SPEED_COMMAND
 from rig_nodes.paths import SCHEDULES_DIR
-from rig_nodes.schedule import (ABORTED, DONE, ControllerState, Outcome, SpeedController,
-                                load_limits)
+from rig_nodes.schedule import ABORTED, DONE, ControllerState, Outcome, SpeedController, load_limits
 from rig_nodes.schedule.bounds import MAX_NAME_CHARS, bounded
 from rig_nodes.schedule.command import command_tag
 from rig_nodes.schedule.gate import CommandGate

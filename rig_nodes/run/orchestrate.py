@@ -18,8 +18,6 @@ import math
 import os
 import re
 import signal
-
-import numpy as np
 import sys
 import time
 from contextlib import contextmanager
@@ -28,10 +26,19 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from rig_nodes import contract
 from rig_nodes.errors import RigError
 from rig_nodes.paths import BAGS_DIR, CONFIG_DIR, REPORTS_DIR
-from rig_nodes.run.report import (CriticalComparison, compare, model_predictions,
-                                  steady_state_peaks, summary_markdown, write_json)
+from rig_nodes.run.report import (
+    CriticalComparison,
+    compare,
+    model_predictions,
+    steady_state_peaks,
+    summary_markdown,
+    write_json,
+)
 
 RIG_LAUNCH_FILE = CONFIG_DIR / "rig.launch.yaml"
 UP_TIMEOUT_S = 120.0          # first runs compile numba kernels
@@ -163,10 +170,12 @@ class Progress:
         self.first_clock: tuple[float, float] | None = None   # (sim s, wall s) first seen
         self.speeds_rpm: tuple[float, float] | None = None
         self.track_time = -1.0        # stamp of the latest order-track estimate
-        self.node.create_subscription(Clock, "/clock", self._on_clock, 10)
-        self.node.create_subscription(JointState, "/rig/shafts", self._on_shafts, 10)
+        self.node.create_subscription(Clock, contract.CLOCK, self._on_clock, 10)
+        self.node.create_subscription(JointState, contract.rig_name(contract.SHAFTS),
+                                      self._on_shafts, 10)
         from rig_interfaces.msg import OrderTrackArray
-        self.node.create_subscription(OrderTrackArray, "/rig/order_tracks", self._on_tracks,
+        self.node.create_subscription(OrderTrackArray, contract.rig_name(contract.ORDER_TRACKS),
+                                      self._on_tracks,
                                       100, raw=True)
 
     def _on_clock(self, msg) -> None:
@@ -192,7 +201,8 @@ class Progress:
             return None
         speeds = "LP       - r/min   HP       - r/min" if self.speeds_rpm is None else \
             f"LP {self.speeds_rpm[0]:7.1f} r/min   HP {self.speeds_rpm[1]:7.1f} r/min"
-        return f"  sim {self.sim_time:6.1f} / {sim_seconds:.1f} s   {speeds}   {rtf:5.1f}x real time"
+        return (f"  sim {self.sim_time:6.1f} / {sim_seconds:.1f} s   {speeds}   "
+                f"{rtf:5.1f}x real time")
 
     def _on_shafts(self, msg) -> None:
         if len(msg.velocity) >= 2:
@@ -297,7 +307,7 @@ class _Run:
 
 
 def _report(run: _Run) -> RunResult:
-    from rig_nodes.analysis.bag_analysis import analyze_bag   # after the run: start-up
+    from rig_nodes.analysis.bag_analysis import analyze_bag  # after the run: start-up
     _say(f"analysing the bag and writing the Rerun recording ... "
          f"({time.monotonic() - run.wall0:.1f} s)", run.stream)
     # The .rrd conversion reads the bag on its own: do it on the other core.

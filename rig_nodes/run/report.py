@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from rig_nodes.model.campbell import CampbellResult, campbell
-from rig_nodes.units import RAD_S_PER_RPM
 from rig_nodes.model.system import RotorSystem
+from rig_nodes.units import RAD_S_PER_RPM
 
 TABLE_1_RPM = (3528.0, 4524.0)     # paper, first two critical speeds (1×LP, forward)
 
@@ -117,7 +117,8 @@ def summary_markdown(run: dict, comparisons: list[CriticalComparison],
         lines[2:2] = [f"**Partial run: {run['partial']}.** What follows is what was "
                       "recorded until then.", ""]
     lines += [
-             "## Critical speeds: measured (analyzer, Bode peak) vs model (Campbell, forward whirl)",
+             "## Critical speeds: measured (analyzer, Bode peak) vs model (Campbell, "
+             "forward whirl)",
              "", "| order | probe | measured r/min | model critical r/min | error % | model "
              "peak at probe r/min | error % | AF | mode (model) |",
              "|---|---|---|---|---|---|---|---|---|"]

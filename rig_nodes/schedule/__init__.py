@@ -10,16 +10,41 @@ A `Schedule` is a pure function of schedule time: `setpoint(t)` gives the
 """
 
 from rig_nodes.schedule.command import SpeedCommand, command_data, command_tag, parse_command
-from rig_nodes.schedule.controller import (COMMAND, ControllerState, LoadedGoal, Outcome,
-                                           SpeedController)
+from rig_nodes.schedule.controller import (
+                                           COMMAND,
+                                           ControllerState,
+                                           LoadedGoal,
+                                           Outcome,
+                                           SpeedController,
+)
 from rig_nodes.schedule.coupling import IndependentHp, RatioLock, TableLock
-from rig_nodes.schedule.limits import (DEFAULT_LIMITS_FILE, RotorLimits, SpeedLimits,
-                                       check_schedule, limits_from_mapping, load_limits)
-from rig_nodes.schedule.loader import (available_schedules, check_schedule_name, load_schedule,
-                                       load_schedule_file, parse_schedule, resolve_schedule_path,
-                                       schedule_from_mapping)
-from rig_nodes.schedule.runner import (ABORTED, DONE, IDLE, PAUSED, REJECTED, RUNNING, STATES,
-                                       ScheduleRunner)
+from rig_nodes.schedule.limits import (
+                                           DEFAULT_LIMITS_FILE,
+                                           RotorLimits,
+                                           SpeedLimits,
+                                           check_schedule,
+                                           limits_from_mapping,
+                                           load_limits,
+)
+from rig_nodes.schedule.loader import (
+                                           available_schedules,
+                                           check_schedule_name,
+                                           load_schedule,
+                                           load_schedule_file,
+                                           parse_schedule,
+                                           resolve_schedule_path,
+                                           schedule_from_mapping,
+)
+from rig_nodes.schedule.runner import (
+                                           ABORTED,
+                                           DONE,
+                                           IDLE,
+                                           PAUSED,
+                                           REJECTED,
+                                           RUNNING,
+                                           STATES,
+                                           ScheduleRunner,
+)
 from rig_nodes.schedule.schedule import Schedule, linear_move
 from rig_nodes.schedule.track import Segment, Track, TrackBuilder
 from rig_nodes.schedule.units import RAD_S_PER_RPM, rad_s_to_rpm, rpm_to_rad_s

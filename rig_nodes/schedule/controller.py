@@ -20,8 +20,7 @@ from rig_nodes.schedule.bounds import MAX_NAME_CHARS, bounded, clip, excerpt
 from rig_nodes.schedule.command import command_tag, parse_command
 from rig_nodes.schedule.limits import SpeedLimits, check_schedule
 from rig_nodes.schedule.loader import load_schedule_file, parse_schedule, resolve_schedule_path
-from rig_nodes.schedule.runner import (DONE, IDLE, PAUSED, REJECTED, RUNNING,
-                                       ScheduleRunner)
+from rig_nodes.schedule.runner import DONE, IDLE, PAUSED, REJECTED, RUNNING, ScheduleRunner
 from rig_nodes.schedule.schedule import Schedule, linear_move
 from rig_nodes.schedule.track import SPEED_TOLERANCE_RPM
 from rig_nodes.schedule.units import rad_s_to_rpm, rpm_to_rad_s

@@ -33,11 +33,17 @@ from pathlib import Path
 
 from rig_nodes.errors import ConfigError
 from rig_nodes.paths import SCHEDULES_DIR
-from rig_nodes.schedule.bounds import (MAX_DESCRIPTION_CHARS, MAX_NAME_CHARS, MAX_NESTING,
-                                       MAX_REPEAT)
+from rig_nodes.schedule.bounds import MAX_DESCRIPTION_CHARS, MAX_NAME_CHARS, MAX_NESTING, MAX_REPEAT
 from rig_nodes.schedule.coupling import IndependentHp, RatioLock, TableLock
-from rig_nodes.schedule.fields import (check_keys, choice, fail, items, non_negative, number,
-                                       positive)
+from rig_nodes.schedule.fields import (
+    check_keys,
+    choice,
+    fail,
+    items,
+    non_negative,
+    number,
+    positive,
+)
 from rig_nodes.schedule.schedule import Schedule
 from rig_nodes.schedule.text import read_schedule_file, schedule_data
 from rig_nodes.schedule.track import SPEED_TOLERANCE_RPM, Track, TrackBuilder

@@ -62,7 +62,7 @@ class Schedule:
             return f"{lp}; {hp}"
         return f"{lp}; {self.hp_rule.describe()}"
 
-    def then(self, other: "Schedule", name: str | None = None) -> "Schedule":
+    def then(self, other: Schedule, name: str | None = None) -> Schedule:
         """This schedule followed by `other`, which must start where this one ends."""
         return Schedule(name or other.name, self.lp.then(other.lp),
                         IndependentHp(self.hp.then(other.hp)),

@@ -105,7 +105,7 @@ class Track:
             yield (self.times[k], self.times[k + 1], self.rpm[k], self.rpm[k + 1],
                    self.segments[self.piece_segment[k]])
 
-    def extended_to(self, duration: float, where: str) -> "Track":
+    def extended_to(self, duration: float, where: str) -> Track:
         """This track followed by a hold of its final speed until `duration`."""
         if duration <= self.duration:
             return self
@@ -114,7 +114,7 @@ class Track:
         return Track(self.times + (duration,), self.rpm + (self.end_rpm,),
                      self.piece_segment + (len(self.segments),), self.segments + (hold,))
 
-    def then(self, other: "Track") -> "Track":
+    def then(self, other: Track) -> Track:
         """This track followed by `other` (which must start at this one's end speed)."""
         if abs(other.start_rpm - self.end_rpm) > SPEED_TOLERANCE_RPM:
             raise RigError(f"cannot join tracks: {other.start_rpm:g} r/min does not continue "

@@ -8,7 +8,6 @@ and validated once, by `sim_config`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-
 from typing import Any
 
 from rig_nodes import validation as v

@@ -28,7 +28,6 @@ import math
 import numpy as np
 from numba import njit
 
-
 TWO_PI = 2.0 * math.pi
 
 

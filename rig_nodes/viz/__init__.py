@@ -12,8 +12,13 @@ Entry points::
 Entity paths and units: entities.py.  Decimation and orbit geometry: options.py.
 """
 
-from rig_nodes.msgs import (SampleBlockData, decode_joint_state, decode_keyphasor_events,
-                            decode_order_track_array, decode_sample_block)
+from rig_nodes.msgs import (
+                            SampleBlockData,
+                            decode_joint_state,
+                            decode_keyphasor_events,
+                            decode_order_track_array,
+                            decode_sample_block,
+)
 from rig_nodes.viz.bag_export import ExportSummary, default_output, export_bag
 from rig_nodes.viz.blueprint import RigLayout, default_blueprint
 from rig_nodes.viz.model_scene import ModelScene, build_model_scene

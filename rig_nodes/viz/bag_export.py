@@ -20,7 +20,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from rig_nodes import msgs
+from rig_nodes import contract, msgs
 from rig_nodes.bag import BagDamage, BagReader
 from rig_nodes.errors import RigError
 from rig_nodes.model.system import RotorSystem
@@ -33,16 +33,14 @@ from rig_nodes.viz.sink import RecordingTarget, RerunSink, open_recording
 from rig_nodes.viz.streams import SampleRun, contiguous_runs
 
 FLUSH_BLOCKS = 200            # blocks per topic sent together (10 s of 1000-sample blocks)
-BLOCK_TOPICS = ("probes", "bearing_forces", "shaft_block")
-OTHER_TOPICS = ("shafts", "order_tracks", "keyphasor")
-DECODERS = {"probes": msgs.decode_sample_block, "bearing_forces": msgs.decode_sample_block,
-            "shaft_block": msgs.decode_sample_block, "shafts": msgs.decode_joint_state,
-            "order_tracks": msgs.decode_order_track_array,
-            "keyphasor": msgs.decode_keyphasor_events}
-EXPECTED_TYPES = {"probes": msgs.SAMPLE_BLOCK_TYPE, "bearing_forces": msgs.SAMPLE_BLOCK_TYPE,
-                  "shaft_block": msgs.SAMPLE_BLOCK_TYPE, "shafts": msgs.JOINT_STATE_TYPE,
-                  "order_tracks": msgs.ORDER_TRACK_ARRAY_TYPE,
-                  "keyphasor": msgs.KEYPHASOR_EVENTS_TYPE}
+BLOCK_TOPICS = (contract.PROBES, contract.BEARING_FORCES, contract.SHAFT_BLOCK)
+OTHER_TOPICS = (contract.SHAFTS, contract.ORDER_TRACKS, contract.KEYPHASOR)
+DECODERS = {**{topic: msgs.decode_sample_block for topic in BLOCK_TOPICS},
+            contract.SHAFTS: msgs.decode_joint_state,
+            contract.ORDER_TRACKS: msgs.decode_order_track_array,
+            contract.KEYPHASOR: msgs.decode_keyphasor_events}
+#: What the contract says each topic carries.
+EXPECTED_TYPES = {topic: contract.topic(topic).type for topic in (*BLOCK_TOPICS, *OTHER_TOPICS)}
 
 
 @dataclass
@@ -137,7 +135,7 @@ def _layout(reader: BagReader, topics: dict[str, str], system: RotorSystem | Non
     """Channels for the blueprint: the first decodable block of each topic, else the model."""
     found = {}
     for topic, rel in topics.items():
-        if rel not in ("probes", "bearing_forces"):
+        if rel not in (contract.PROBES, contract.BEARING_FORCES):
             continue
         for m in reader.messages([topic]):
             try:
@@ -147,7 +145,8 @@ def _layout(reader: BagReader, topics: dict[str, str], system: RotorSystem | Non
                 continue
     model_probes = tuple(c.name for c in system.probe_channels) if system else ()
     model_forces = tuple(c.name for c in system.bearing_channels) if system else ()
-    return RigLayout(found.get("probes", model_probes), found.get("bearing_forces", model_forces),
+    return RigLayout(found.get(contract.PROBES, model_probes),
+                     found.get(contract.BEARING_FORCES, model_forces),
                      options.bode_orders)
 
 
@@ -155,11 +154,11 @@ def _convert(reader: BagReader, topics: dict[str, str], sink: RerunSink,
              summary: ExportSummary, options: ViewOptions, note,
              channel_order: tuple[str, ...]) -> None:
     logger = RigLogger(options, channel_order)
-    tracks_topic = next((t for t, r in topics.items() if r == "order_tracks"), None)
+    tracks_topic = next((t for t, r in topics.items() if r == contract.ORDER_TRACKS), None)
     # Full-rate probes and angles are kept for offline tracking only when needed.
     keep_for_tracking = tracks_topic is None or reader.topics[tracks_topic].message_count == 0
     pending: dict[str, list] = {rel: [] for rel in topics.values()}
-    kept_runs: dict[str, list[SampleRun]] = {"probes": [], "shaft_block": []}
+    kept_runs: dict[str, list[SampleRun]] = {contract.PROBES: [], contract.SHAFT_BLOCK: []}
     span = [None, None]            # earliest and latest sample time of any block
     first_error: dict[str, str] = {}
 
@@ -169,9 +168,9 @@ def _convert(reader: BagReader, topics: dict[str, str], sink: RerunSink,
             lo, hi = run.first_index * run.dt, run.end_index * run.dt
             span[0] = lo if span[0] is None else min(span[0], lo)
             span[1] = hi if span[1] is None else max(span[1], hi)
-            if rel == "probes":
+            if rel == contract.PROBES:
                 sink.send(logger.probes(run))
-            elif rel == "bearing_forces":
+            elif rel == contract.BEARING_FORCES:
                 sink.send(logger.forces(run))
             else:
                 sink.send(logger.shaft_run(run))
@@ -197,20 +196,20 @@ def _convert(reader: BagReader, topics: dict[str, str], sink: RerunSink,
         note(f"{topic}: {n} message(s) could not be decoded and were skipped; first: "
              f"{first_error[topic]}")
 
-    shaft_block_topic = next((t for t, r in topics.items() if r == "shaft_block"), "")
+    shaft_block_topic = next((t for t, r in topics.items() if r == contract.SHAFT_BLOCK), "")
     if not summary.messages.get(shaft_block_topic):   # JointState speeds only as a fallback
-        sink.send(logger.joint_states(pending.get("shafts", [])))
+        sink.send(logger.joint_states(pending.get(contract.SHAFTS, [])))
 
-    if pending.get("order_tracks"):
+    if pending.get(contract.ORDER_TRACKS):
         summary.orders_source = "recorded"
-        sink.send(logger.order_series(ord_.series_from_messages(pending["order_tracks"])))
-    elif kept_runs["probes"]:
+        sink.send(logger.order_series(ord_.series_from_messages(pending[contract.ORDER_TRACKS])))
+    elif kept_runs[contract.PROBES]:
         # Runs sent in pieces are joined again: the offline smoother wants them whole.
-        probe_runs = contiguous_runs(kept_runs["probes"])
-        if kept_runs["shaft_block"]:
-            angles = ord_.angles_from_shaft_runs(contiguous_runs(kept_runs["shaft_block"]))
+        probe_runs = contiguous_runs(kept_runs[contract.PROBES])
+        if kept_runs[contract.SHAFT_BLOCK]:
+            angles = ord_.angles_from_shaft_runs(contiguous_runs(kept_runs[contract.SHAFT_BLOCK]))
         else:
-            angles = ord_.angles_from_keyphasor(pending.get("keyphasor", []))
+            angles = ord_.angles_from_keyphasor(pending.get(contract.KEYPHASOR, []))
         series, problems = ord_.track_runs(probe_runs, angles, options.orders)
         for p in problems:
             note(f"offline order tracking: {p}")

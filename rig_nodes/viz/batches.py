@@ -8,7 +8,6 @@ testable without reading an .rrd back.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Union
 
 import numpy as np
 
@@ -72,7 +71,7 @@ class FlipY:
     path: str
 
 
-Batch = Union[ScalarBatch, StripBatch, PointBatch, SeriesStyle, FlipY]
+Batch = ScalarBatch | StripBatch | PointBatch | SeriesStyle | FlipY
 
 
 def rows(batches: list[Batch]) -> dict[str, int]:

@@ -15,14 +15,13 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from rig_nodes import msgs
+from rig_nodes import contract, msgs
 from rig_nodes.errors import RigError
 from rig_nodes.viz.options import ViewOptions
 from rig_nodes.viz.orders import series_from_messages
 from rig_nodes.viz.rig_logger import RigLogger
 from rig_nodes.viz.sink import RerunSink
 from rig_nodes.viz.streams import contiguous_runs
-from rig_nodes import contract
 
 #: topic (relative to the rig namespace) -> message type: what the contract wires to the bridge
 TOPICS = {w.relative: w.type for w in contract.WIRING if contract.RERUN_BRIDGE in w.subscribers}

@@ -17,12 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from rig_nodes.analysis import OrderTrackResult, angle_from_keyphasor, track_orders
-from rig_nodes.analysis.orders import shafts_of, parse_orders
+from rig_nodes.analysis.orders import parse_orders, shafts_of
 from rig_nodes.errors import RigError
 from rig_nodes.msgs import KeyphasorData, OrderTrackArrayData
-from rig_nodes.viz.streams import SampleRun
 from rig_nodes.units import RPM_PER_RAD_S
-
+from rig_nodes.viz.streams import SampleRun
 
 
 @dataclass(frozen=True)

@@ -13,11 +13,18 @@ from collections.abc import Sequence
 import numpy as np
 
 from rig_nodes.msgs import JointStateData
-from rig_nodes.viz import entities as ent
-from rig_nodes.viz.batches import (Batch, FlipY, PointBatch, ScalarBatch, SeriesStyle,
-                                   StripBatch, Timelines)
-from rig_nodes.viz.options import ViewOptions, orbit_geometry, stride
 from rig_nodes.units import RPM_PER_RAD_S
+from rig_nodes.viz import entities as ent
+from rig_nodes.viz.batches import (
+    Batch,
+    FlipY,
+    PointBatch,
+    ScalarBatch,
+    SeriesStyle,
+    StripBatch,
+    Timelines,
+)
+from rig_nodes.viz.options import ViewOptions, orbit_geometry, stride
 from rig_nodes.viz.orders import OrderSeries
 from rig_nodes.viz.streams import OrbitBuilder, SampleRun, kept
 

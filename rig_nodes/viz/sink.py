@@ -18,8 +18,15 @@ import rerun as rr
 
 from rig_nodes.errors import RigError
 from rig_nodes.viz import entities as ent
-from rig_nodes.viz.batches import (Batch, FlipY, PointBatch, ScalarBatch, SeriesStyle,
-                                   StripBatch, Timelines)
+from rig_nodes.viz.batches import (
+    Batch,
+    FlipY,
+    PointBatch,
+    ScalarBatch,
+    SeriesStyle,
+    StripBatch,
+    Timelines,
+)
 
 APPLICATION_ID = "rig"
 MODES = ("save", "spawn", "serve")

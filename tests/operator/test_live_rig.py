@@ -25,11 +25,12 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from readme_commands import read_readme
-from ros_processes import Spawner, launched_pids, still_running
 
 from rig_nodes.paths import REPO_ROOT
 from rig_nodes.ros_env import ros_environment
+
+from readme_commands import read_readme
+from ros_processes import Spawner, launched_pids, still_running
 
 RIG = str(REPO_ROOT / "rig")
 IDLE_SIM_S = float(os.environ.get("RIG_OPERATOR_IDLE_S", "60"))

@@ -21,9 +21,10 @@ import time
 from pathlib import Path
 
 import pytest
-from ros_processes import alive, launched_pids, still_running
 
 from rig_nodes.paths import REPO_ROOT
+
+from ros_processes import alive, launched_pids, still_running
 
 RIG = str(REPO_ROOT / "rig")
 SAFEGUARD_S = 240.0

@@ -8,8 +8,13 @@ import math
 import numpy as np
 import pytest
 
-from rig_nodes.model import (RAD_S_PER_RPM, build_lumped, default_unbalances,
-                             load_rotor_config, unbalance_response)
+from rig_nodes.model import (
+    RAD_S_PER_RPM,
+    build_lumped,
+    default_unbalances,
+    load_rotor_config,
+    unbalance_response,
+)
 from rig_nodes.paths import CONFIG_DIR
 
 ANALYZER = "rig_nodes.nodes.analyzer"

@@ -219,10 +219,15 @@ def _rosbags_typestore():
 def _sample_messages():
     """One message of every type, every field set to a value that is not the default."""
     from builtin_interfaces.msg import Time
-    from std_msgs.msg import Header
     from rig_interfaces.action import RunSchedule
-    from rig_interfaces.msg import (KeyphasorEvents, OrderTrack, OrderTrackArray,
-                                    SampleBlock, ScheduleState)
+    from rig_interfaces.msg import (
+        KeyphasorEvents,
+        OrderTrack,
+        OrderTrackArray,
+        SampleBlock,
+        ScheduleState,
+    )
+    from std_msgs.msg import Header
 
     header = Header(stamp=Time(sec=12, nanosec=345_000_000), frame_id="rig_sim")
     block = expected_block(3)[:7]

@@ -16,11 +16,12 @@ from __future__ import annotations
 import math
 
 import pytest
-from bag_fixtures import T0_NS, TOPICS, make_messages, write_bag
-from speed_rig import FAST, NODE, RPM, Rig
 
 from rig_nodes import contract
 from rig_nodes.parameters import NODE_PARAMETERS
+
+from bag_fixtures import T0_NS, TOPICS, make_messages, write_bag
+from speed_rig import FAST, NODE, RPM, Rig
 
 #: Safeguard of each wait, s (the machine may be loaded; nothing here is a timing claim).
 SAFEGUARD_S = 120.0

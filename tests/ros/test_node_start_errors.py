@@ -27,6 +27,15 @@ BAD_ARGUMENTS = {
                         "max_speed_rpm = 1e+300: must be a finite number > 0 and <= 100000"),
     "period 1e300": (["-p", "diagnostics_period:=1e300", "-p", "output:=bag"],
                      "diagnostics_period = 1e+300: must be a finite number >= 0.01"),
+    # Names a node does not have were ignored by rclpy; the node lists the ones it has.
+    "unknown parameter": (["-p", "bandwith_hz:=2.0"],
+                          "bandwith_hz: unknown parameter of the analyzer node; known: "
+                          "orders, bandwidth_hz, sweep_rate_rpm_per_s"),
+    # ROS has no empty array: `[]` arrives unset (it used to mean the default orders).
+    "no orders": (["-p", "orders:=[]"], "orders = []: must list at least one order"),
+    # rcl ignores a parameter file it cannot parse as YAML; the node refuses it.
+    "binary params file": (["--params-file", "/bin/true"],
+                           "parameter file '/bin/true': not a parameter file: binary data"),
 }
 
 
@@ -34,7 +43,8 @@ BAD_ARGUMENTS = {
 CASES = [(node, case) for node in NODES for case in ("remap", "unknown")] + \
     [("simulator", "no value"), ("simulator", "params file"),
      ("analyzer", "bandwidth 1e300"), ("simulator", "max speed 1e300"),
-     ("recorder", "period 1e300")]
+     ("recorder", "period 1e300"), ("analyzer", "unknown parameter"),
+     ("analyzer", "no orders"), ("speed_command", "binary params file")]
 
 
 @pytest.mark.parametrize(("node", "case"), CASES)

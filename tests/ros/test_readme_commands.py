@@ -40,6 +40,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from readme_commands import Command, forms, read_readme
 
 # The ROS fixtures' process handling (own process group, logs to files, stopped on
@@ -340,8 +341,7 @@ def write_bag(path: Path) -> Path:
     from std_msgs.msg import String
 
     from rig_nodes.bag import BagWriter
-    from rig_nodes.model import (RAD_S_PER_RPM, build_lumped, default_unbalances,
-                                 load_rotor_config)
+    from rig_nodes.model import RAD_S_PER_RPM, build_lumped, default_unbalances, load_rotor_config
     from rig_nodes.msgs import SampleBlockEncoder
     from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS, SimConfig, Simulator
 

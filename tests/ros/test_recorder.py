@@ -88,7 +88,7 @@ def diagnostics_counts(rclpy_node):
 
     def on_diagnostics(msg):
         for status in msg.status:
-            if status.name.startswith("rig_recorder"):
+            if status.name.endswith("rig_recorder"):   # the node's fully qualified name
                 latest.clear()
                 latest.update({kv.key: kv.value for kv in status.values})
     rclpy_node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 10)

@@ -37,16 +37,19 @@ def test_discovered_publisher_qos_is_recorded_as_rosbag2_does(rclpy_node):
 @pytest.mark.parametrize("value", ["/tmp/my bag", "123", "true", "it's", "a: b", "[x]"])
 def test_ros_arguments_keep_strings_strings(ros_domain_id, value):
     import rclpy
+    from rcl_interfaces.msg import ParameterDescriptor
     from rclpy.signals import SignalHandlerOptions
 
-    from rig_nodes.nodes.bag_ros import declare, ros_arguments
+    from rig_nodes.nodes.bag_ros import ros_arguments
     argv = ros_arguments("prog", {"bag": value, "rate": 2.0, "loop": True, "topics": ["/a", "/b"]})
     context = rclpy.Context()
     rclpy.init(args=argv, context=context, domain_id=ros_domain_id,
                signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = rclpy.create_node("args_probe", context=context)
-        got = {name: declare(node, name, None) for name in ("bag", "rate", "loop", "topics")}
+        dynamic = ParameterDescriptor(dynamic_typing=True)
+        got = {name: node.declare_parameter(name, None, dynamic).value
+               for name in ("bag", "rate", "loop", "topics")}
         node.destroy_node()
     finally:
         context.try_shutdown()

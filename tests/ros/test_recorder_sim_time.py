@@ -75,7 +75,7 @@ def test_batch_run_is_recorded_from_sim_time_0_on_sim_time(recorded):
         late = [(m.log_time_ns - s) / 1e9 for m, s in zip(blocks, stamps)]
         assert all(-BLOCK_S - 1e-9 <= d <= BLOCK_S + 1e-9 for d in late), f"{topic}: {late}"
         assert blocks[0].log_time_ns <= BLOCK_S * 1e9, topic
-    print(f"first log times (sim s): " + ", ".join(
+    print("first log times (sim s): " + ", ".join(
         f"{t} {by_topic[t][0].log_time_ns / 1e9:.3f}" for t in ("/clock", *BLOCK_TOPICS)))
 
     # The bag is stamped and sized in sim time: starts at 0, lasts the run.

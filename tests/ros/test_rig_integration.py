@@ -52,8 +52,8 @@ class Tracks:
     """/rig/order_tracks as (stamp, {(channel, order): (amplitude_0pk, math_phase, speed)})."""
 
     def __init__(self, node):
-        from rig_interfaces.msg import OrderTrackArray
         from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from rig_interfaces.msg import OrderTrackArray
         self.items = []
         self.node = node
         self.sub = node.create_subscription(
@@ -90,8 +90,13 @@ def test_speed_command_reaches_the_simulator_and_the_analyzer_matches_the_model(
                what="order tracks 3 s after settling")
     assert not [p.label for p in launch.failed]
 
-    from rig_nodes.model import (RAD_S_PER_RPM, build_lumped, default_unbalances,
-                                 load_rotor_config, unbalance_response)
+    from rig_nodes.model import (
+        RAD_S_PER_RPM,
+        build_lumped,
+        default_unbalances,
+        load_rotor_config,
+        unbalance_response,
+    )
     cfg = load_rotor_config()
     ref = unbalance_response(build_lumped(cfg), default_unbalances(cfg), [2000 * RAD_S_PER_RPM],
                              hp_speeds=[3000 * RAD_S_PER_RPM])
@@ -153,6 +158,7 @@ def recorded_tracks(bag):
     """The live analyzer's /rig/order_tracks as the recorder stored them."""
     from rclpy.serialization import deserialize_message
     from rig_interfaces.msg import OrderTrackArray
+
     from rig_nodes.bag import BagReader
     out = Tracks.__new__(Tracks)
     out.items = []

@@ -37,7 +37,7 @@ def test_topic_command_ramps_at_the_rate_and_bad_commands_keep_the_last_setpoint
              "LP setpoint 600 r/min")
     ramp = [s for s in rig.setpoints[start:] if 0.0 < s[1] < 600 * RPM * (1 - 1e-12)]
     assert len(ramp) >= 10                               # 2 s at 50 Hz
-    for (t0, lp0, hp0), (t1, lp1, hp1) in zip(ramp, ramp[1:]):
+    for (t0, lp0, _hp0), (t1, lp1, hp1) in zip(ramp, ramp[1:]):
         slope = (lp1 - lp0) / ((t1 - t0) * 1e-9)        # on the node's own stamps
         assert slope == pytest.approx(300 * RPM, rel=1e-9)
         assert hp1 == pytest.approx(1.5 * lp1, rel=1e-9)

@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import os
 import signal
-
 from pathlib import Path
-
 
 from rig_nodes.ros_env import venv_python
 

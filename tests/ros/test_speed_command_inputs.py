@@ -11,6 +11,7 @@ import time
 import pytest
 
 from rig_nodes.cli import main
+
 from speed_rig import FAST, NODE, RPM, Rig, rss_kib
 
 MB5 = 5 * 1024 * 1024

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+
 import numpy as np
 import scipy.linalg as sl
 from scipy.optimize import brentq
@@ -90,7 +91,7 @@ def timoshenko_pinned_frequency(n, length, section, spin=0.0, whirl=+1) -> float
     """
     s = section
     rho, E, G = s.material.density, s.material.E, s.material.G
-    A, I = s.area, s.inertia
+    A, I = s.area, s.inertia  # noqa: E741  (area and second moment, as in the formulas)
     kga = s.shear_coefficient * G * A
     k = n * math.pi / length
 

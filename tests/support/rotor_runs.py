@@ -29,8 +29,13 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 from scipy.signal import find_peaks
 
-from rig_nodes.model import (RAD_S_PER_RPM, build_lumped, default_unbalances,
-                             load_rotor_config, unbalance_response)
+from rig_nodes.model import (
+    RAD_S_PER_RPM,
+    build_lumped,
+    default_unbalances,
+    load_rotor_config,
+    unbalance_response,
+)
 from rig_nodes.model.unbalance import force_pattern
 from rig_nodes.sim import SimConfig, Simulator
 

@@ -4,8 +4,7 @@ import math
 
 import numpy as np
 
-from rig_nodes.model.elements import (Attachment, FlexibleShaftStation, GroundSupport,
-                                      RigidDisc)
+from rig_nodes.model.elements import Attachment, FlexibleShaftStation, GroundSupport, RigidDisc
 from rig_nodes.model.system import DiscInfo, build_system
 
 DISC_DOFS = (0, 1, 2, 3)

@@ -41,10 +41,11 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from rotor_runs import rotor, steady_state, steady_state_peaks, sweep, swept_response
 
 from rig_nodes.analysis import StreamingOrderTracker, find_critical_speeds, track_orders
 from rig_nodes.model import RAD_S_PER_RPM, campbell
+
+from rotor_runs import rotor, steady_state, steady_state_peaks, sweep, swept_response
 
 LO_RPM, HI_RPM, RATE = 2000.0, 5100.0, 100.0
 ORDERS = ("1xLP", "1xHP", "2xLP", "2xHP")

@@ -23,31 +23,28 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from rclpy.serialization import serialize_message
+from rig_interfaces.msg import KeyphasorEvents, ScheduleState
+
+from rig_nodes.analysis import Quality, find_critical_speeds, track_orders
+from rig_nodes.analysis.bag_analysis import analyze_bag
+from rig_nodes.analysis.bag_record import BagAnalysisWarning
+from rig_nodes.analysis.block_pairing import BlockPair, BlockPairer, Loss
+from rig_nodes.analysis.bode import separation_margin_pct
+from rig_nodes.analysis.decimation import OVERSAMPLING
+from rig_nodes.bag import BagDamageWarning, BagWriter
+from rig_nodes.cli import main as rig_main
+from rig_nodes.errors import RigError
+from rig_nodes.model import RAD_S_PER_RPM
+from rig_nodes.msgs import SampleBlockData, SampleBlockEncoder
+from rig_nodes.paths import CONFIG_DIR
+from rig_nodes.schedule import load_schedule
+from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS
+from rig_nodes.sim.config import PARAMS as SIM_PARAMS
+from rig_nodes.testing.sim_bag import write_simulated_bag
+from rig_nodes.validation import load_yaml
+
 from rotor_runs import rotor, steady_state, steady_state_peaks, sweep
-
-from rig_nodes.ros_env import ensure_ros_environment
-
-ensure_ros_environment()
-from rclpy.serialization import serialize_message  # noqa: E402
-from rig_interfaces.msg import KeyphasorEvents, ScheduleState  # noqa: E402
-
-from rig_nodes.analysis import Quality, find_critical_speeds, track_orders  # noqa: E402
-from rig_nodes.analysis.bag_analysis import analyze_bag  # noqa: E402
-from rig_nodes.analysis.bag_record import BagAnalysisWarning  # noqa: E402
-from rig_nodes.analysis.block_pairing import BlockPair, BlockPairer, Loss  # noqa: E402
-from rig_nodes.analysis.bode import separation_margin_pct  # noqa: E402
-from rig_nodes.analysis.decimation import OVERSAMPLING  # noqa: E402
-from rig_nodes.bag import BagDamageWarning, BagWriter  # noqa: E402
-from rig_nodes.cli import main as rig_main  # noqa: E402
-from rig_nodes.errors import RigError  # noqa: E402
-from rig_nodes.model import RAD_S_PER_RPM  # noqa: E402
-from rig_nodes.msgs import SampleBlockData, SampleBlockEncoder  # noqa: E402
-from rig_nodes.paths import CONFIG_DIR  # noqa: E402
-from rig_nodes.schedule import load_schedule  # noqa: E402
-from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS  # noqa: E402
-from rig_nodes.sim.config import PARAMS as SIM_PARAMS  # noqa: E402
-from rig_nodes.validation import load_yaml  # noqa: E402
-from rig_nodes.viz.sim_bag import write_simulated_bag  # noqa: E402
 
 BLOCK = 500
 ORDERS = ("1xLP", "1xHP", "2xLP", "2xHP")

@@ -8,11 +8,16 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from rig_nodes.analysis import (Quality, bode_curve, find_critical_speeds,
-                                required_separation_margin_pct, separation_margin_pct,
-                                track_orders)
-from rig_nodes.analysis import synthetic as sy
+from rig_nodes.analysis import (
+    Quality,
+    bode_curve,
+    find_critical_speeds,
+    required_separation_margin_pct,
+    separation_margin_pct,
+    track_orders,
+)
 from rig_nodes.errors import RigError
+from rig_nodes.testing import synthetic as sy
 
 FS = 2000.0
 F_N = 50.0                 # Hz: natural frequency, 3000 r/min

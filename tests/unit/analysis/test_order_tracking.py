@@ -17,11 +17,16 @@ import math
 import numpy as np
 import pytest
 
-from rig_nodes.analysis import (OrderTrackResult, Quality, StreamingOrderTracker,
-                                angle_from_keyphasor, track_orders)
-from rig_nodes.analysis import synthetic as sy
+from rig_nodes.analysis import (
+    OrderTrackResult,
+    Quality,
+    StreamingOrderTracker,
+    angle_from_keyphasor,
+    track_orders,
+)
 from rig_nodes.analysis.bandwidth import envelope_response
 from rig_nodes.errors import RigError
+from rig_nodes.testing import synthetic as sy
 
 FS = 10_000.0
 NOISE = 0.1                     # um, probe noise standard deviation (~0.8 mV at 7.87 mV/um)

@@ -24,8 +24,13 @@ import math
 import numpy as np
 import pytest
 
-from rig_nodes.analysis import OrderTrackResult, Quality, StreamingOrderTracker, track_orders
-from rig_nodes.analysis import kalman
+from rig_nodes.analysis import (
+    OrderTrackResult,
+    Quality,
+    StreamingOrderTracker,
+    kalman,
+    track_orders,
+)
 
 FS, BLOCK = 5000.0, 500
 NOISE = 0.05

@@ -9,18 +9,16 @@ from __future__ import annotations
 import json
 import shutil
 import subprocess
-import sys
 import warnings
 from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
-from bag_fixtures import T0_NS, TOPICS, make_messages  # noqa: E402
+from rig_nodes.bag import BagReader, BagWriter, WriterOptions, read_metadata_file
+from rig_nodes.cli import main
+from rig_nodes.ros_env import venv_python
 
-from rig_nodes.bag import BagReader, BagWriter, WriterOptions, read_metadata_file  # noqa: E402
-from rig_nodes.cli import main  # noqa: E402
-from rig_nodes.ros_env import venv_python  # noqa: E402
+from bag_fixtures import T0_NS, TOPICS, make_messages
 
 N = 200                                  # messages per topic, 10 ms apart
 

@@ -10,17 +10,15 @@ mcap library's reading of the intact file.
 from __future__ import annotations
 
 import shutil
-import sys
 import warnings
 from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
-from bag_fixtures import T0_NS, TOPICS, make_messages, write_bag  # noqa: E402
+from rig_nodes.bag import BagDamageWarning, BagReader, BagWriter, WriterOptions
+from rig_nodes.errors import RigError
 
-from rig_nodes.bag import BagDamageWarning, BagReader, BagWriter, WriterOptions  # noqa: E402
-from rig_nodes.errors import RigError  # noqa: E402
+from bag_fixtures import T0_NS, TOPICS, make_messages, write_bag
 
 N = 40
 

@@ -8,8 +8,13 @@ import math
 import pytest
 import yaml
 
-from rig_nodes.bag import QosProfile, adapt_offer_to_recorded, adapt_request_to_offers
-from rig_nodes.bag import load_definition, yaml_block
+from rig_nodes.bag import (
+    QosProfile,
+    adapt_offer_to_recorded,
+    adapt_request_to_offers,
+    load_definition,
+    yaml_block,
+)
 from rig_nodes.bag.msgdefs import SEPARATOR, search_path
 from rig_nodes.bag.qos import INFINITE_NS, dump_profiles, parse_profiles
 from rig_nodes.errors import ConfigError

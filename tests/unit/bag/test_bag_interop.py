@@ -2,13 +2,9 @@
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
+from rig_nodes.bag import BagReader
 
-sys.path.insert(0, str(Path(__file__).parent))
-from bag_fixtures import TOPICS, make_messages  # noqa: E402
-
-from rig_nodes.bag import BagReader  # noqa: E402
+from bag_fixtures import TOPICS, make_messages
 
 
 def test_reads_a_bag_written_by_rosbags(tmp_path):

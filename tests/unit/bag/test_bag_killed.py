@@ -9,17 +9,20 @@ leaves behind. A fake clock makes the chunk and metadata timing deterministic.
 from __future__ import annotations
 
 import shutil
-import sys
 import warnings
 from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
-from bag_fixtures import T0_NS, TOPICS, make_messages  # noqa: E402
+from rig_nodes.bag import (
+    BagReader,
+    BagWriter,
+    WriterOptions,
+    crash_safe_file,
+    read_metadata_file,
+)
 
-from rig_nodes.bag import BagReader, BagWriter, WriterOptions, read_metadata_file  # noqa: E402
-from rig_nodes.bag import crash_safe_file  # noqa: E402
+from bag_fixtures import T0_NS, TOPICS, make_messages
 
 RATE_HZ = 100                       # messages per topic and second of fake time
 OPTIONS = WriterOptions(chunk_interval=0.5, metadata_interval=0.5)
@@ -66,7 +69,7 @@ def test_killed_at_any_moment_opens_in_rosbags_with_metadata_within_a_second(tmp
     writer, _ = record(tmp_path / "bag", messages, snapshot)
     writer.close()
     assert len(snapshots) > 25
-    for dest, i, now in snapshots:
+    for dest, i, _now in snapshots:
         written = messages[:i + 1]
         got = rosbags_read(dest)   # metadata.yaml present, MCAP ends with a valid footer
         assert [d for _, _, d in got] == [m.data for m in written[:len(got)]]

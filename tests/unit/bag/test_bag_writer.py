@@ -8,18 +8,13 @@ together -- then decodes the CDR that rclpy produced.
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import pytest
 import yaml
 
-sys.path.insert(0, str(Path(__file__).parent))
-from bag_fixtures import (HAS_SAMPLE_BLOCK, T0_NS, TOPICS, make_messages,  # noqa: E402
-                          write_bag)
+from rig_nodes.bag import BagReader, WriterOptions
+from rig_nodes.bag.metadata import NO_START_NS
 
-from rig_nodes.bag import BagReader, WriterOptions  # noqa: E402
-from rig_nodes.bag.metadata import NO_START_NS  # noqa: E402
+from bag_fixtures import HAS_SAMPLE_BLOCK, T0_NS, TOPICS, make_messages, write_bag
 
 N = 30  # messages per topic
 

@@ -8,9 +8,14 @@ import pytest
 
 from rig_nodes.errors import ConfigError
 from rig_nodes.launch.packages import find_package_share
-from rig_nodes.launch.substitutions import (Substitution, SubstitutionContext,
-                                            SubstitutionSyntaxError, evaluate, parse_template,
-                                            substitute)
+from rig_nodes.launch.substitutions import (
+    Substitution,
+    SubstitutionContext,
+    SubstitutionSyntaxError,
+    evaluate,
+    parse_template,
+    substitute,
+)
 from rig_nodes.paths import REPO_ROOT
 
 LAUNCH_FILE = Path("/data/launch/demo.launch.yaml")

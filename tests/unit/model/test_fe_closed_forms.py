@@ -5,13 +5,25 @@ import math
 import numpy as np
 import pytest
 
-from fe_rotors import (STEEL, cantilever, constrained, frequencies, jeffcott_fe, node,
-                       pinned_on_stiff_springs, pinned_pinned, solid, timoshenko_pinned_frequency,
-                       uniform_shaft)
 from rig_nodes.model.fe_beam import TubeSection
 from rig_nodes.model.fe_subsystems import condensed_stiffness, massless_shafts
 from rig_nodes.model.modal import modal_analysis
 from rig_nodes.model.system import build_system
+
+from fe_rotors import (
+    STEEL,
+    cantilever,
+    constrained,
+    frequencies,
+    jeffcott_fe,
+    node,
+    pinned_on_stiff_springs,
+    pinned_pinned,
+    solid,
+    timoshenko_pinned_frequency,
+    uniform_shaft,
+)
+
 
 def test_pinned_pinned_euler_bernoulli_frequencies():
     """ω_n = (nπ/L)² √(EI/ρA) for a slender shaft (shear and rotary inertia off)."""

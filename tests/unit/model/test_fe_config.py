@@ -3,13 +3,13 @@
 import math
 
 import pytest
+from test_rotor_config import broken
 
 from rig_nodes.errors import ConfigError
 from rig_nodes.model.config import load_rotor_config, rotor_config_from_dict
 from rig_nodes.model.fe import build_fe
 from rig_nodes.paths import DEFAULT_ROTOR_CONFIG
 from rig_nodes.validation import load_yaml
-from test_rotor_config import broken
 
 
 @pytest.fixture(scope="module")

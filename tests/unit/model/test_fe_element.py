@@ -6,13 +6,21 @@ import math
 import numpy as np
 import pytest
 
-from fe_rotors import STEEL, node, solid
 from rig_nodes.model.elements import Attachment, GroundSupport, RigidDisc, rigid_offset
-from rig_nodes.model.fe_beam import (Material, ShaftElement, TubeSection, planar_rotary_mass,
-                                     planar_stiffness, planar_translational_mass, shape_functions,
-                                     shear_parameter)
+from rig_nodes.model.fe_beam import (
+    Material,
+    ShaftElement,
+    TubeSection,
+    planar_rotary_mass,
+    planar_stiffness,
+    planar_translational_mass,
+    shape_functions,
+    shear_parameter,
+)
 from rig_nodes.model.modal import modal_analysis
 from rig_nodes.model.system import DiscInfo, build_system
+
+from fe_rotors import STEEL, node, solid
 from simple_rotors import gyroscopic_pitch, nearest
 
 

@@ -7,8 +7,8 @@ import pytest
 
 from rig_nodes.model.modal import modal_analysis
 from rig_nodes.model.unbalance import Unbalance, unbalance_response
-from simple_rotors import (gyroscopic_pitch, jeffcott, nearest, rigid_rotor,
-                           rigid_rotor_frequencies)
+
+from simple_rotors import gyroscopic_pitch, jeffcott, nearest, rigid_rotor, rigid_rotor_frequencies
 
 
 def angle_diff(a, b):

@@ -3,8 +3,13 @@
 import numpy as np
 import pytest
 
-from rig_nodes.model import (RAD_S_PER_RPM, Unbalance, build_lumped, load_rotor_config,
-                             unbalance_response)
+from rig_nodes.model import (
+    RAD_S_PER_RPM,
+    Unbalance,
+    build_lumped,
+    load_rotor_config,
+    unbalance_response,
+)
 from rig_nodes.model.modal import state_matrix
 
 UNB = [Unbalance("D1", 2e-4, 40.0), Unbalance("D2", 1e-4, 0.0), Unbalance("D4", 5e-5, 90.0)]

@@ -17,17 +17,19 @@ import array
 
 import numpy as np
 import pytest
+from rclpy.serialization import deserialize_message, serialize_message
+from rig_interfaces.msg import (
+    KeyphasorEvents,
+    OrderTrack,
+    OrderTrackArray,
+    SampleBlock,
+    ScheduleState,
+)
+from sensor_msgs.msg import JointState
 
 from rig_nodes import msgs
 from rig_nodes.errors import RigError
 from rig_nodes.msgs.stamps import seconds, stamp_fields
-from rig_nodes.ros_env import ensure_ros_environment
-
-ensure_ros_environment()
-from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
-from rig_interfaces.msg import (KeyphasorEvents, OrderTrack, OrderTrackArray,  # noqa: E402
-                                SampleBlock, ScheduleState)
-from sensor_msgs.msg import JointState  # noqa: E402
 
 FRAME_IDS = ["", "s", "si", "sim", "simulator"]          # NUL-terminated lengths 1..5, 10
 CHANNELS = [("D1_x", "D1_y", "D3_x"), ("lp_angle", "lp_speed", "hp_angle", "hp_speed"),

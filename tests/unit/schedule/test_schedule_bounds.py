@@ -7,12 +7,21 @@ import pytest
 import yaml
 
 from rig_nodes.errors import ConfigError, RigError
-from rig_nodes.schedule import (REJECTED, parse_command,
-                                parse_schedule, schedule_from_mapping)
-from rig_nodes.schedule.bounds import (EXCERPT_CHARS, MAX_DURATION_S, MAX_LIST_ITEMS,
-                                       MAX_MESSAGE_CHARS, MAX_NAME_CHARS, MAX_NESTING,
-                                       MAX_PIECES, MAX_REPEAT, MAX_SCHEDULE_BYTES,
-                                       MAX_YAML_NODES, bounded, excerpt)
+from rig_nodes.schedule import REJECTED, parse_command, parse_schedule, schedule_from_mapping
+from rig_nodes.schedule.bounds import (
+    EXCERPT_CHARS,
+    MAX_DURATION_S,
+    MAX_LIST_ITEMS,
+    MAX_MESSAGE_CHARS,
+    MAX_NAME_CHARS,
+    MAX_NESTING,
+    MAX_PIECES,
+    MAX_REPEAT,
+    MAX_SCHEDULE_BYTES,
+    MAX_YAML_NODES,
+    bounded,
+    excerpt,
+)
 
 RPM = 2 * math.pi / 60
 MB5 = 5 * 1024 * 1024

@@ -4,8 +4,17 @@ import math
 
 import pytest
 
-from rig_nodes.schedule import (RAD_S_PER_RPM, IndependentHp, RatioLock, TableLock, load_limits,
-                                check_schedule, linear_move, load_schedule, parse_schedule)
+from rig_nodes.schedule import (
+    RAD_S_PER_RPM,
+    IndependentHp,
+    RatioLock,
+    TableLock,
+    check_schedule,
+    linear_move,
+    load_limits,
+    load_schedule,
+    parse_schedule,
+)
 
 RPM = 2 * math.pi / 60  # independent of the package's constant
 

@@ -7,7 +7,7 @@ import pytest
 
 from rig_nodes.errors import ConfigError
 from rig_nodes.paths import SCHEDULES_DIR
-from rig_nodes.schedule import (REJECTED, limits_from_mapping, load_schedule, parse_schedule)
+from rig_nodes.schedule import REJECTED, limits_from_mapping, load_schedule, parse_schedule
 
 RPM = 2 * math.pi / 60
 RUNUP = "lp: {{start: 300, segments: [{{kind: ramp, to: 6000, rate: 100}}]}}\nhp: {hp}\n"

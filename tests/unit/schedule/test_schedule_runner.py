@@ -5,8 +5,19 @@ import math
 import pytest
 
 from rig_nodes.errors import RigError
-from rig_nodes.schedule import (ABORTED, COMMAND, DONE, IDLE, PAUSED, REJECTED, RUNNING,
-                                ScheduleRunner, SpeedController, load_limits, load_schedule)
+from rig_nodes.schedule import (
+    ABORTED,
+    COMMAND,
+    DONE,
+    IDLE,
+    PAUSED,
+    REJECTED,
+    RUNNING,
+    ScheduleRunner,
+    SpeedController,
+    load_limits,
+    load_schedule,
+)
 
 RPM = 2 * math.pi / 60
 

@@ -19,9 +19,10 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
-from readme_commands import forms, read_readme, section_commands, strip_comment
 
 from rig_nodes.paths import REPO_ROOT
+
+from readme_commands import forms, read_readme, section_commands, strip_comment
 
 README = REPO_ROOT / "README.md"
 CI_RUN = REPO_ROOT / ".ci" / "run"

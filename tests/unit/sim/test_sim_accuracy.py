@@ -15,8 +15,14 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import least_squares
 
-from rig_nodes.model import (RAD_S_PER_RPM, Unbalance, build_lumped, load_rotor_config,
-                             modal_analysis, unbalance_response)
+from rig_nodes.model import (
+    RAD_S_PER_RPM,
+    Unbalance,
+    build_lumped,
+    load_rotor_config,
+    modal_analysis,
+    unbalance_response,
+)
 from rig_nodes.model.unbalance import force_pattern
 from rig_nodes.sim import SimConfig, Simulator
 from rig_nodes.sim.basis import output_matrix

@@ -25,9 +25,9 @@ from rig_nodes.model.config import load_rotor_config
 from rig_nodes.model.modal import RAD_S_PER_RPM
 from rig_nodes.model.registry import build_model
 from rig_nodes.model.unbalance import default_unbalances, unbalance_response
+from rig_nodes.testing.sim_bag import START_NS, write_simulated_bag
 from rig_nodes.viz import ViewOptions, default_output, export_bag
 from rig_nodes.viz.rrd_read import entity_rows, scalar_column, verify_rrd
-from rig_nodes.viz.sim_bag import START_NS, write_simulated_bag
 
 FS = 20_000.0
 BLOCK = 1000

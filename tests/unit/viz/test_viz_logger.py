@@ -137,6 +137,7 @@ def test_live_core_fed_message_by_message_writes_what_rig_view_writes(tmp_path):
     (messages one by one, flushed at irregular moments) -> identical rows and values."""
     sys.path.insert(0, str(Path(__file__).parent))
     from test_viz_export import write_sim_bag
+
     from rig_nodes.model.config import load_rotor_config
     from rig_nodes.model.registry import build_model
     cfg = load_rotor_config(None)

@@ -12,8 +12,14 @@ from rig_nodes.model.modal import RAD_S_PER_RPM, modal_analysis
 from rig_nodes.model.registry import build_model
 from rig_nodes.viz import entities as ent
 from rig_nodes.viz.blueprint import RigLayout, default_blueprint
-from rig_nodes.viz.model_scene import (SHAPE_SCALE, build_model_scene, campbell_geometry,
-                                       campbell_items, mode_items, z_row)
+from rig_nodes.viz.model_scene import (
+    SHAPE_SCALE,
+    build_model_scene,
+    campbell_geometry,
+    campbell_items,
+    mode_items,
+    z_row,
+)
 from rig_nodes.viz.options import ViewOptions
 
 

@@ -14,15 +14,14 @@ from collections.abc import Callable, Collection, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from rig_nodes import contract
 from rig_nodes import msgs as M
 from rig_nodes.bag import BagWriter
 from rig_nodes.model.system import RotorSystem
 from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS, Simulator, sim_config
 
-TOPIC_TYPES = {"probes": M.SAMPLE_BLOCK_TYPE, "bearing_forces": M.SAMPLE_BLOCK_TYPE,
-               "shaft_block": M.SAMPLE_BLOCK_TYPE, "shafts": M.JOINT_STATE_TYPE,
-               "keyphasor": M.KEYPHASOR_EVENTS_TYPE}
-DEFAULT_TOPICS = ("probes", "bearing_forces", "shaft_block", "shafts", "keyphasor")
+DEFAULT_TOPICS = (*contract.BLOCK_TOPICS, contract.SHAFTS, contract.KEYPHASOR)
+TOPIC_TYPES = {topic: contract.topic(topic).type for topic in DEFAULT_TOPICS}
 START_NS = 1_700_000_000_000_000_000
 
 
@@ -43,8 +42,8 @@ def write_simulated_bag(path: str | Path, system: RotorSystem, unbalances, secon
     """Simulate `seconds` and write the bag; `extra` adds (topic, type, log_ns, cdr) messages."""
     sim = Simulator(system, unbalances, sim_config(sim_params or {}))
     n = sim.config.block_size
-    layout = {"probes": ([c.name for c in system.probe_channels], "um"),
-              "bearing_forces": ([c.name for c in system.bearing_channels], "N")}
+    layout = {contract.PROBES: ([c.name for c in system.probe_channels], "um"),
+              contract.BEARING_FORCES: ([c.name for c in system.bearing_channels], "N")}
     kp_sequence = {"lp": 0, "hp": 0}
     blocks = int(round(seconds / (n * sim.dt)))
     with BagWriter(path) as bag:
@@ -70,13 +69,13 @@ def write_simulated_bag(path: str | Path, system: RotorSystem, unbalances, secon
 def _messages(topic: str, k: int, b, sim: Simulator, layout, kp_sequence) -> list[bytes]:
     if topic in layout:
         names, unit = layout[topic]
-        data = b.probes_um if topic == "probes" else b.forces_n
+        data = b.probes_um if topic == contract.PROBES else b.forces_n
         return [M.encode(M.sample_block_values(b.t0, b.dt, k, names, [unit] * len(names),
                                                data), M.SAMPLE_BLOCK)]
-    if topic == "shaft_block":
+    if topic == contract.SHAFT_BLOCK:
         return [M.encode(M.sample_block_values(b.t0, b.dt, k, SHAFT_CHANNELS, SHAFT_UNITS,
                                                b.shaft), M.SAMPLE_BLOCK)]
-    if topic == "shafts":
+    if topic == contract.SHAFTS:
         return [M.encode(M.joint_state_values(b.t0 + b.n * b.dt, ["lp", "hp"], sim.psi,
                                               sim.omega), M.JOINT_STATE)]
     out = []
