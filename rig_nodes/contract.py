@@ -25,6 +25,9 @@ NAMESPACE = "/rig"
 SIMULATOR, SPEED_COMMAND, ANALYZER, RECORDER, RERUN_BRIDGE = (
     "simulator", "speed_command", "analyzer", "recorder", "rerun_bridge")
 RIG_NODES = (SIMULATOR, SPEED_COMMAND, ANALYZER, RECORDER, RERUN_BRIDGE)
+#: The module of each node (`python -m MODULE`; the launch file's exec names it).
+NODE_MODULES = {f"rig_nodes.nodes.{n}": n for n in
+                (SIMULATOR, SPEED_COMMAND, ANALYZER, RECORDER, RERUN_BRIDGE, "player")}
 #: Nodes that only take data: stopped after the others, so they keep their last words.
 SINK_NODES = (RECORDER, RERUN_BRIDGE)
 

@@ -91,7 +91,8 @@ class NodeSpec:
             if isinstance(param, ParamFile):
                 out += ["--params-file", str(param.path)]
             else:
-                out += ["-p", f"{param.name}:={ros_param_text(param.value)}"]
+                value = typed_value(self.module, param.name, param.value)
+                out += ["-p", f"{param.name}:={ros_param_text(value)}"]
         for source, target in self.remaps:
             out += ["-r", f"{source}:={target}"]
         return ["--ros-args", *out] if out else []
@@ -132,6 +133,7 @@ class ProcessSpec:
             if importlib.util.find_spec(module) is None:
                 found.append(f"{self.source}: {self.label}: module {module} (pkg "
                              f"{self.node.package}, exec {self.node.executable}) does not exist")
+            found += node_param_problems(self.label, self.node)
             for param in self.node.params:
                 if isinstance(param, ParamFile) and not param.path.is_file():
                     found.append(f"{param.source}: {self.label}: parameter file "
@@ -157,6 +159,47 @@ class LaunchDescription:
 
 
 # --- parameter values --------------------------------------------------------------------
+
+def _schema_of(module: str):
+    from rig_nodes.contract import NODE_MODULES
+    from rig_nodes.parameters import NODE_PARAMETERS
+    node = NODE_MODULES.get(module)
+    return NODE_PARAMETERS.get(node) if node else None
+
+
+def typed_value(module: str, name: str, value: Any) -> Any:
+    """A value typed as the rig node's schema says (a number given as text, e.g. a launch
+    argument ``duration:=1e3``, which YAML 1.1 reads as a string, becomes the number):
+    rcl ignores a string override of a parameter its file gives as a number."""
+    schema = _schema_of(module)
+    param = schema.params.get(name) if schema is not None else None
+    if param is not None and param.kind == "number" and isinstance(value, str):
+        try:
+            number = float(value)
+        except ValueError:
+            return value
+        return int(number) if param.integer and number.is_integer() else number
+    return value
+
+
+def node_param_problems(label: str, node: NodeSpec) -> list[str]:
+    """The launch file's parameter values of a rig node checked by its schema (the node
+    would refuse them at start, after the launch had started the others)."""
+    from rig_nodes.errors import RigError
+    schema = _schema_of(node.module)
+    if schema is None:
+        return []
+    found = []
+    for param in node.params:
+        if isinstance(param, ParamFile) or param.name == "use_sim_time":
+            continue
+        try:
+            schema.check_names([param.name])
+            schema[param.name].validate(typed_value(node.module, param.name, param.value))
+        except RigError as exc:
+            found.append(f"{param.source}: {label}: {exc}")
+    return found
+
 
 def guess_param_value(text: str) -> bool | int | float | str | tuple:
     """A string from a launch file read as YAML, as launch_ros does (``"3.0"`` is a double).

@@ -129,3 +129,25 @@ def test_show_args_and_bad_arguments(capsys):
     assert rig_cli(["launch", "rig_bringup", "rig.launch.yaml", "--show-args"]) == 0
     assert rig_cli(["launch", "rig_bringup", "nope.launch.yaml"]) == 2
     assert "rig_bringup has no launch file 'nope.launch.yaml'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("value, says", [
+    ("nan", "simulator: duration_s = nan: must be a finite number >= 0 and <= 86400 (s)"),
+    ("abc", "simulator: duration_s = 'abc': must be a finite number >= 0"),
+    ("-1", "simulator: duration_s = -1"),
+])
+def test_launch_arguments_are_checked_by_the_node_schema_before_anything_starts(value, says):
+    """A bad launch argument is a problem of the launch (nothing is started: rig launch
+    exits 2 naming it), not a node that fails after the others started."""
+    problems = read_launch_file(RIG_FILE, {"duration": value}).problems()
+    assert len(problems) == 1 and says in problems[0], problems
+    assert "rig.launch.yaml:" in problems[0]
+
+
+def test_a_number_given_as_text_reaches_the_node_as_a_number():
+    """YAML 1.1 reads 1e3 as a string, and rcl ignores a string override of a parameter
+    the parameter file gives as a number: the launcher types it from the schema."""
+    description = read_launch_file(RIG_FILE, {"duration": "1e3", "seed": "7"})
+    assert not description.problems()
+    argv = description.process("simulator").node.ros_arguments()
+    assert "duration_s:=1000.0" in argv and "seed:=7" in argv
