@@ -2,7 +2,7 @@
 
 Goal: the Campbell diagram under 1 s on one core (ROSS takes 2-4 s for 50
 speeds on a 138-DOF co-axial rotor). The sweeps solve in the modal basis of
-`fe_reduction` (the default `fe.reduction_modes`); measured in the same run:
+`model.reduction` (the default `fe.reduction_modes`); measured in the same run:
 one full 2n-state eigen-solve vs one in the basis, and the FE sweeps relative
 to the lumped model's.
 """

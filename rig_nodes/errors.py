@@ -1,9 +1,19 @@
-"""Exceptions for bad input. Messages name the field, the value and what is allowed."""
+"""Exceptions the rig reports as one line. Messages name the field (or file), the value
+and what is allowed (or what failed)."""
 
 
 class RigError(ValueError):
-    """Bad input from a user or a file; the CLI prints it as one line (exit 2)."""
+    """Something the rig refuses or cannot do, reported as one line (the CLI exits 2, a
+    node logs it and keeps running). Raise a subclass: `ConfigError` for bad input,
+    `StorageError` for a file the rig could not read or write."""
 
 
 class ConfigError(RigError):
-    """A configuration file or value that does not satisfy its schema."""
+    """Bad input: a configuration file, parameter or value that does not satisfy its
+    schema."""
+
+
+class StorageError(RigError):
+    """A file or folder could not be read or written (disk full, permissions, a folder
+    that vanished): not the user's input, but reported the same way, with the path and
+    the system's reason."""

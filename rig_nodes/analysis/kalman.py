@@ -254,12 +254,13 @@ class KalmanOrderEstimator:
 
     def __init__(self, n_orders: int, n_channels: int, q: float, output_every: int,
                  noise_alpha: float, slope_variance: float):
-        self.n_ord, self.n_ch, self.q = n_orders, n_channels, float(q)
-        self.w = float(slope_variance)     # prior variance of the envelope slope per step
-        self.n = 4 * n_orders
+        self.n_ord, self.n_ch, self.process_variance = n_orders, n_channels, float(q)
+        # prior variance of the envelope slope per step
+        self.slope_variance = float(slope_variance)
+        self.n_states = 4 * n_orders
         self.every = int(output_every)
         self.alpha = float(noise_alpha)
-        n, k2, c = self.n, 2 * n_orders, n_channels
+        n, k2, c = self.n_states, 2 * n_orders, n_channels
         self.steps = _Growable({"kg": (n,), "hv": (k2,), "ev": (c,), "si": (),
                                 "rs": (n_orders,)}, {"rs": np.uint8})
         # restart: per order, the step from which its state has run since the prior
@@ -273,10 +274,10 @@ class KalmanOrderEstimator:
     # -- run bookkeeping -------------------------------------------------------------
     def reset(self) -> None:
         """Start a new run: diffuse prior, empty store."""
-        self.x = np.zeros((self.n, self.n_ch))
-        self.P = np.zeros((self.n, self.n))
+        self.x = np.zeros((self.n_states, self.n_ch))
+        self.P = np.zeros((self.n_states, self.n_states))
         for k in range(self.n_ord):
-            _prior_block(self.P, 4 * k, self.w)
+            _prior_block(self.P, 4 * k, self.slope_variance)
         self.nv = np.zeros((2, self.n_ch))
         self.steps.size = self.outs.size = 0
         self.first_step = None        # j of the first step of the run
@@ -312,7 +313,8 @@ class KalmanOrderEstimator:
         if n_out and first_out - self.base_out != o0:
             # the numba kernel does not bounds-check: refuse to write anywhere else
             raise AssertionError("output slots out of step with the output store")
-        _forward(signals, theta, np.ascontiguousarray(active, dtype=np.uint8), self.q, self.w,
+        _forward(signals, theta, np.ascontiguousarray(active, dtype=np.uint8),
+                 self.process_variance, self.slope_variance,
                  self.x, self.P, self.alpha, self.nv, j0, self.every, self.base_out,
                  st["kg"][r0:], st["hv"][r0:], st["ev"][r0:], st["si"][r0:], st["rs"][r0:],
                  ou["xo"], ou["po"], ou["xf"], ou["nv"])
@@ -349,7 +351,7 @@ class KalmanOrderEstimator:
         fills `xs` of every output row passed."""
         st, ou = self.steps, self.outs
         hi = back_end - self.base_step
-        r = np.zeros((self.n, self.n_ch))
+        r = np.zeros((self.n_states, self.n_ch))
         _backward(st["kg"], st["hv"], st["ev"], st["si"], st["rs"], self.base_step, self.every,
                   self.base_out, ou["xo"], ou["po"], r, 0, hi, ou["xs"])
 

@@ -185,7 +185,7 @@ class _TrackerCore:
     """Decimator + Kalman estimator + output scheduling + flags, for one stream."""
 
     def __init__(self, setup: TrackerSetup):
-        self.s = setup
+        self.setup = setup
         n_ch, n_sh = len(setup.channel_names), len(setup.shafts)
         self.dec = StreamingDecimator(setup.plan, n_ch, n_sh)
         alpha = 1.0 / max(1.0, bw.settling_time(setup.bandwidth_hz) * setup.fs_est_hz)
@@ -202,10 +202,10 @@ class _TrackerCore:
 
     # -- time of a global input sample index --------------------------------------------
     def time_of_sample(self, sample) -> Any:
-        return self.t_origin + np.asarray(sample) / self.s.fs_hz
+        return self.t_origin + np.asarray(sample) / self.setup.fs_hz
 
     def time_of_step(self, step: int) -> float:
-        p = self.s.plan
+        p = self.setup.plan
         return float(self.time_of_sample(step * p.factor + p.delay))
 
     # -- streaming -----------------------------------------------------------------------
@@ -213,7 +213,7 @@ class _TrackerCore:
         blk = self.dec.push(signals, angles)
         if len(blk) == 0:
             return []
-        s = self.s
+        s = self.setup
         theta = blk.angles[:, s.shaft_index] * s.harmonics
         active = self.order_frequencies(blk.speeds) >= self.min_order_hz
         self.est.forward(blk.step, theta, blk.signals, blk.speeds, blk.accels, blk.sample,
@@ -222,11 +222,11 @@ class _TrackerCore:
 
     def order_frequencies(self, speeds: np.ndarray) -> np.ndarray:
         """|order frequency| (Hz), (n, K), from shaft speeds (n, S) in rad/s."""
-        s = self.s
+        s = self.setup
         return np.abs(speeds[:, s.shaft_index]) * s.harmonics / (2.0 * math.pi)
 
     def _emit_ready(self) -> list[dict]:
-        lag, est = self.s.lag_steps, self.est
+        lag, est = self.setup.lag_steps, self.est
         if lag is None or est.first_step is None:
             return []
         if lag == 0:
@@ -249,7 +249,7 @@ class _TrackerCore:
         """Finish the current run ('end' of data or a 'gap'): smooth what is left."""
         est = self.est
         chunks = []
-        if est.first_step is not None and self.s.lag_steps != 0 and est.outs.size:
+        if est.first_step is not None and self.setup.lag_steps != 0 and est.outs.size:
             est.smooth(est.stored_end)
             chunks.append(self._chunk(slice(0, est.outs.size), est.outs["xs"], reason))
         est.reset()
@@ -271,18 +271,18 @@ class _TrackerCore:
         # how much data each order's estimate rests on since / until its state was
         # reset (standstill); the smoother also sees the resets after it
         support = {"steps": steps, "since": steps[:, None] - outs["restart"][rows]}
-        if self.s.lag_steps != 0:
+        if self.setup.lag_steps != 0:
             support["until"] = est.next_resets(steps) - steps[:, None]
         return self.assemble(outs["sample"][rows].copy(),
                              amp.copy(),
-                             outs["speed"][rows, :len(self.s.shafts)].copy(),
-                             outs["accel"][rows, :len(self.s.shafts)].copy(),
+                             outs["speed"][rows, :len(self.setup.shafts)].copy(),
+                             outs["accel"][rows, :len(self.setup.shafts)].copy(),
                              outs["nv"][rows].copy(),
                              est.first_step, last_step, end_reason, support)
 
     def assemble(self, samples, amp, speeds, accels, noise_var, first_step, last_step,
                  end_reason, support: dict | None = None) -> dict:
-        s = self.s
+        s = self.setup
         times = self.time_of_sample(samples).astype(float)
         sigma = np.sqrt(2.0 * self.noise_gain * noise_var)[:, None, :] \
             * np.ones((1, len(s.orders), 1))
@@ -321,7 +321,7 @@ class _TrackerCore:
     def result(self, chunks: list[dict]) -> OrderTrackResult:
         if not chunks and self._empty is not None:
             return self._empty               # immutable and shared: nothing to copy
-        s = self.s
+        s = self.setup
         k, c, n_sh = len(s.orders), len(s.channel_names), len(s.shafts)
         if chunks:
             cat = np.concatenate
@@ -414,7 +414,7 @@ def track_orders(signals: Any, angles: Any, fs: Any, orders: Any = None,
 
 def _track_ls(core: _TrackerCore, sig: np.ndarray, ang: np.ndarray) -> list[dict]:
     from rig_nodes.analysis.vold_kalman_ls import vold_kalman_ls
-    s = core.s
+    s = core.setup
     blk = core.dec.push(sig, ang)
     if len(blk) == 0:
         return []

@@ -19,7 +19,7 @@ import yaml
 
 from rig_nodes.bag import yaml_block
 from rig_nodes.bag.qos import QosProfile, parse_profiles
-from rig_nodes.errors import ConfigError, RigError
+from rig_nodes.errors import ConfigError, RigError, StorageError
 from rig_nodes.validation import check_keys, fail, number, string
 
 VERSION = 9
@@ -149,7 +149,8 @@ def write_metadata_file(bag_dir: Path, metadata: BagMetadata, fsync: bool = True
                 os.fsync(out.fileno())
         os.replace(tmp, path)
     except OSError as exc:
-        raise RigError(f"bag metadata {str(path)!r}: cannot be written ({exc.strerror})") from None
+        raise StorageError(f"bag metadata {str(path)!r}: cannot be written "
+                           f"({exc.strerror})") from None
     return path
 
 

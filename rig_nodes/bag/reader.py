@@ -47,7 +47,7 @@ from rig_nodes.bag.metadata import (
 )
 from rig_nodes.bag.msgdefs import MessageDefinition
 from rig_nodes.bag.qos import QosProfile, parse_profiles
-from rig_nodes.errors import RigError
+from rig_nodes.errors import RigError, StorageError
 
 _OPCODE_NAMES = {
     rec.HEADER: "header", rec.FOOTER: "footer", rec.SCHEMA: "schema", rec.CHANNEL: "channel",
@@ -144,7 +144,7 @@ class _McapFile:
             self.handle = open(self.path, "rb")
             self.size = self.path.stat().st_size
         except OSError as exc:
-            raise RigError(f"bag file {str(self.path)!r}: cannot be read ({exc.strerror})") \
+            raise StorageError(f"bag file {str(self.path)!r}: cannot be read ({exc.strerror})") \
                 from None
         head = self.read(0, len(rec.MAGIC))
         if head != rec.MAGIC:

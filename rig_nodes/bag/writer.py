@@ -48,7 +48,7 @@ from rig_nodes.bag.metadata import (
 )
 from rig_nodes.bag.msgdefs import MessageDefinition, load_definition
 from rig_nodes.bag.qos import QosProfile, dump_profiles
-from rig_nodes.errors import RigError
+from rig_nodes.errors import RigError, StorageError
 from rig_nodes.validation import choice, number, positive
 
 PROFILE = "ros2"
@@ -310,7 +310,7 @@ class BagWriter:
             self.path.mkdir(parents=True)
             return CrashSafeFile(self.mcap_path)
         except OSError as exc:
-            raise RigError(f"bag {str(self.path)!r}: cannot be created ({exc.strerror}); "
+            raise StorageError(f"bag {str(self.path)!r}: cannot be created ({exc.strerror}); "
                            f"the output directory must be writable") from None
 
     def _io(self, action: Callable[[], object], what: str) -> None:
@@ -320,7 +320,7 @@ class BagWriter:
             self._io_failed(exc, what)
 
     def _io_failed(self, exc: OSError, what: str) -> None:
-        self._failed = RigError(f"bag file {str(self.mcap_path)!r}: {what} failed "
+        self._failed = StorageError(f"bag file {str(self.mcap_path)!r}: {what} failed "
                                 f"({exc.strerror or exc}); recording stopped")
         raise self._failed from None
 
@@ -352,7 +352,7 @@ class BagWriter:
         try:
             write_metadata_file(self.path, self._metadata_of(durable), fsync=False)
         except RigError as exc:
-            self._failed = RigError(f"{exc}; recording stopped")
+            self._failed = StorageError(f"{exc}; recording stopped")
             raise self._failed from None
         self._described = durable
         self._last_described = self._clock()

@@ -21,7 +21,7 @@ def run(args):
     import json
 
     from rig_nodes.cli._common import output_file, rpm
-    from rig_nodes.errors import RigError
+    from rig_nodes.errors import StorageError
     from rig_nodes.model.calibrate import calibrate
     from rig_nodes.model.config import load_rotor_config
     from rig_nodes.paths import DEFAULT_ROTOR_CONFIG
@@ -35,7 +35,7 @@ def run(args):
         try:
             result.write(src, args.output)
         except OSError as exc:
-            raise RigError(f"--output = {args.output!r}: cannot be written "
+            raise StorageError(f"--output = {args.output!r}: cannot be written "
                            f"({exc.strerror})") from None
     if args.json:
         print(json.dumps({**result.to_dict(), "output": args.output}, indent=1))

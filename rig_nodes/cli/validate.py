@@ -19,10 +19,10 @@ def run(args) -> int:
     import sys
 
     from rig_nodes.cli._common import _finite, output_dir
-    from rig_nodes.errors import RigError
+    from rig_nodes.errors import StorageError
     from rig_nodes.model.config import load_rotor_config
+    from rig_nodes.model.lumped_vs_fe import validate
     from rig_nodes.model.registry import build_model
-    from rig_nodes.model.validation_report import validate
     from rig_nodes.paths import REPORTS_DIR
 
     out = args.output or REPORTS_DIR / "validation"
@@ -35,7 +35,8 @@ def run(args) -> int:
     try:
         paths = report.write(out)
     except OSError as exc:
-        raise RigError(f"--output = {str(out)!r}: cannot be written ({exc.strerror})") from None
+        raise StorageError(f"--output = {str(out)!r}: cannot be written "
+                           f"({exc.strerror})") from None
     if args.json:
         json.dump(_finite(report.to_dict()), sys.stdout, indent=1)
         sys.stdout.write("\n")

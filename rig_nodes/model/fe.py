@@ -51,7 +51,7 @@ from rig_nodes.model.elements import (
 )
 from rig_nodes.model.fe_beam import ShaftElement
 from rig_nodes.model.fe_config import ROTOR_SECTIONS, FEConfig
-from rig_nodes.model.fe_reduction import with_basis
+from rig_nodes.model.reduction import with_basis
 from rig_nodes.model.registry import MODEL_BUILDERS
 from rig_nodes.model.system import ROTORS, DiscInfo, RotorSystem, build_system, dofs4
 

@@ -25,8 +25,8 @@ from scipy.optimize import least_squares
 from rig_nodes.errors import RigError
 from rig_nodes.model.config import RotorConfig
 from rig_nodes.model.fe_config import FEConfig
-from rig_nodes.model.fe_subsystems import condensed_stiffness
 from rig_nodes.model.lumped import build_lumped
+from rig_nodes.model.subsystems import condensed_stiffness
 from rig_nodes.model.system import RotorSystem
 
 DEFAULT_FIT_SECTIONS = ("coupling", "hp_shaft")

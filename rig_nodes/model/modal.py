@@ -40,8 +40,11 @@ class Mode:
         return self.eigenvalue.imag / (2 * math.pi)
 
     @property
-    def undamped_frequency_hz(self) -> float:
-        """ω_n / 2π = |λ| / 2π."""
+    def eigenvalue_modulus_hz(self) -> float:
+        """|λ| / 2π of the damped eigenvalue. For one mode with viscous damping it is the
+        undamped natural frequency (λ = -ζω_n ± iω_n√(1-ζ²), so |λ| = ω_n); for the
+        coupled, non-proportionally damped, spinning rotor it is that only approximately
+        (the undamped system's own eigenvalues differ where the damping couples modes)."""
         return abs(self.eigenvalue) / (2 * math.pi)
 
     @property
@@ -59,7 +62,7 @@ class Mode:
 
     def to_dict(self) -> dict:
         return {"mode": self.index + 1, "frequency_hz": self.frequency_hz,
-                "undamped_frequency_hz": self.undamped_frequency_hz,
+                "eigenvalue_modulus_hz": self.eigenvalue_modulus_hz,
                 "damping_ratio": self.damping_ratio, "log_decrement": self.log_decrement,
                 "whirl": self.whirl, "forward_fraction": self.forward_fraction,
                 "character": self.character,
@@ -81,11 +84,11 @@ class ModalResult:
     def table(self) -> str:
         lines = [f"Modes of the {self.system.name} model at LP {self.omega_lp / RAD_S_PER_RPM:.0f} "
                  f"r/min, HP {self.omega_hp / RAD_S_PER_RPM:.0f} r/min",
-                 f"{'mode':>4} {'f_d [Hz]':>10} {'f_n [Hz]':>10} {'zeta':>8} {'log dec':>8} "
+                 f"{'mode':>4} {'f_d [Hz]':>10} {'|λ|/2π [Hz]':>10} {'zeta':>8} {'log dec':>8} "
                  f"{'whirl':>9}  character"]
         for m in self.modes:
             lines.append(f"{m.index + 1:>4} {m.frequency_hz:>10.2f} "
-                         f"{m.undamped_frequency_hz:>10.2f} "
+                         f"{m.eigenvalue_modulus_hz:>10.2f} "
                          f"{m.damping_ratio:>8.4f} {m.log_decrement:>8.4f} {m.whirl:>9}  "
                          f"{m.character}")
         return "\n".join(lines)

@@ -48,7 +48,7 @@ class RotorSystem:
     elements: list[Element] = field(default_factory=list, repr=False)
     # Optional reduction basis (n_dof × r, real, M-orthonormal): eigen-solutions and
     # forced responses are then solved for q = basis @ p and mapped back to q, so
-    # every consumer still sees physical DOFs (rig_nodes/model/fe_reduction.py).
+    # every consumer still sees physical DOFs (rig_nodes/model/reduction.py).
     basis: np.ndarray | None = field(default=None, repr=False)
 
     @property

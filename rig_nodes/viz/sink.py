@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import rerun as rr
 
-from rig_nodes.errors import RigError
+from rig_nodes.errors import RigError, StorageError
 from rig_nodes.viz import entities as ent
 from rig_nodes.viz.batches import (
     Batch,
@@ -57,7 +57,7 @@ def open_recording(target: RecordingTarget, blueprint=None,
             with open(path, "wb"):
                 pass    # fail here, naming the file, rather than inside rerun's thread
         except OSError as exc:
-            raise RigError(f"path = {str(path)!r}: cannot write the .rrd there "
+            raise StorageError(f"path = {str(path)!r}: cannot write the .rrd there "
                            f"({exc.strerror})") from None
         rec.save(path, default_blueprint=blueprint)
     elif target.mode == "spawn":

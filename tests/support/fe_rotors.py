@@ -10,7 +10,7 @@ from scipy.optimize import brentq
 
 from rig_nodes.model.elements import Attachment, GroundSupport, RigidDisc
 from rig_nodes.model.fe_beam import Material, ShaftElement, TubeSection
-from rig_nodes.model.fe_subsystems import transformed
+from rig_nodes.model.subsystems import transformed
 from rig_nodes.model.system import DiscInfo, build_system
 
 STEEL = Material("steel", 2.06e11, 2.06e11 / 2.6, 7850.0)

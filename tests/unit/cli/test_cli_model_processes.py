@@ -60,7 +60,7 @@ def finished(proc, tmp_path, output):
 def test_modal(tmp_path, truth, model, output):
     out = finished(rig(tmp_path, "modal", "--model", model, *OUTPUTS[output]), tmp_path, output)
     if isinstance(out, dict):
-        first = out["modes"][0]["undamped_frequency_hz"]
+        first = out["modes"][0]["eigenvalue_modulus_hz"]
     else:
         assert ("plot: out.png" in out) == (output == "plot")
         row = next(line for line in out.splitlines() if line.split()[:1] == ["1"])

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from rig_nodes.model.fe_beam import TubeSection
-from rig_nodes.model.fe_subsystems import condensed_stiffness, massless_shafts
 from rig_nodes.model.modal import modal_analysis
+from rig_nodes.model.subsystems import condensed_stiffness, massless_shafts
 from rig_nodes.model.system import build_system
 
 from fe_rotors import (

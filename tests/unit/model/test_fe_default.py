@@ -10,11 +10,11 @@ from rig_nodes.model.elements import FlexibleShaftStation, GroundSupport
 from rig_nodes.model.fe import build_fe, equivalent_bearings, fe_config_of, refined, rotor_planes
 from rig_nodes.model.fe_beam import ShaftElement
 from rig_nodes.model.fe_fit import fit_sections, static_mismatch
-from rig_nodes.model.fe_reduction import planar_modes
 from rig_nodes.model.lumped import lumped_elements
+from rig_nodes.model.lumped_vs_fe import validate
+from rig_nodes.model.reduction import planar_modes
 from rig_nodes.model.system import assemble
 from rig_nodes.model.unbalance import default_unbalances, unbalance_response
-from rig_nodes.model.validation_report import validate
 
 PAPER_MODES = ["LPT bending + HP translation", "LPT bending + HP pitch",
                "fan pitch + LPT bending + HP pitch"]

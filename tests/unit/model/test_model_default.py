@@ -96,4 +96,4 @@ def test_log_decrement_matches_damping_ratio(system):
         z = m.damping_ratio
         assert 0.01 < z < 0.1
         assert m.log_decrement == pytest.approx(2 * np.pi * z / np.sqrt(1 - z * z))
-        assert m.undamped_frequency_hz * np.sqrt(1 - z * z) == pytest.approx(m.frequency_hz)
+        assert m.eigenvalue_modulus_hz * np.sqrt(1 - z * z) == pytest.approx(m.frequency_hz)

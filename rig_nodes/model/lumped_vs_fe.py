@@ -3,7 +3,7 @@
 Three cases, as the paper's Figs. 7-9: the LP rotor alone, the HP rotor alone
 and the coupled system. "Alone" = the other rotor held fixed, i.e. removed
 with the inter-shaft bearing B4 grounded on the kept side
-(`fe_subsystems.rotor_alone`), the same cut for both models.
+(`subsystems.rotor_alone`), the same cut for both models.
 
 Modes are the undamped standstill modes of the y bending plane (with
 isotropic supports the z-plane ones are the same, and at standstill the two
@@ -38,10 +38,10 @@ from rig_nodes.model.config import DISC_NAMES, RotorConfig
 from rig_nodes.model.fe import build_fe, equivalent_bearings, fe_config_of
 from rig_nodes.model.fe_beam import ShaftElement, TubeSection, shear_parameter
 from rig_nodes.model.fe_fit import static_mismatch
-from rig_nodes.model.fe_reduction import planar_modes
-from rig_nodes.model.fe_subsystems import massless_shafts, rotor_alone, rotor_dofs, static_transform
 from rig_nodes.model.lumped import build_lumped
 from rig_nodes.model.modal import ModalResult, mac, make_mode
+from rig_nodes.model.reduction import planar_modes
+from rig_nodes.model.subsystems import massless_shafts, rotor_alone, rotor_dofs, static_transform
 from rig_nodes.model.system import RotorSystem
 
 ACCEPT_REL = 0.05
