@@ -100,11 +100,12 @@ def _run(args, on_the_way: list) -> int:
     with ros_session("rig_schedule") as session:
         from rclpy.action import ActionClient
         from rig_interfaces.action import RunSchedule
-        client = ActionClient(session.node, RunSchedule, f"{ns}/run_schedule")
+        client = ActionClient(session.node, RunSchedule, f"{ns}/{contract.RUN_SCHEDULE_ACTION}")
         try:
             ready = session.spin_until(client.server_is_ready, min(QUIET_WAIT_S, timeout))
             if not ready:
-                print(f"rig schedule: waiting for the speed node (action {ns}/run_schedule, "
+                action = f"{ns}/{contract.RUN_SCHEDULE_ACTION}"
+                print(f"rig schedule: waiting for the speed node (action {action}, "
                       f"up to {timeout:g} s)", flush=True)
                 ready = session.spin_until(client.server_is_ready, timeout)
         except Interrupted:
@@ -112,7 +113,7 @@ def _run(args, on_the_way: list) -> int:
             return EXIT_INTERRUPTED
         if not ready:
             raise RigError(no_node_message(args.namespace, timeout,
-                                           f"action server {ns}/run_schedule"))
+                                           f"action server {ns}/{contract.RUN_SCHEDULE_ACTION}"))
         quiet = []                                # set once Ctrl-C: no more progress lines
 
         def on_feedback(msg) -> None:
@@ -144,7 +145,7 @@ def cancel(session, sent, timeout: float) -> str:
     """Cancel the goal after Ctrl-C; what became of it, in a few words."""
     if not session.spin_until(sent.done, timeout, interruptible=False):
         return (f"the goal was sent but the speed node did not answer within {timeout:g} s; "
-                "check /rig/schedule_state")
+                f"check {contract.rig_name(contract.SCHEDULE_STATE)}")
     handle = sent.result()
     if not handle.accepted:
         return "the goal was not accepted, nothing runs"
@@ -152,7 +153,7 @@ def cancel(session, sent, timeout: float) -> str:
     handle.cancel_goal_async()
     if not session.spin_until(result.done, timeout, interruptible=False):
         return (f"cancel sent, but the speed node did not confirm it within {timeout:g} s; "
-                "check /rig/schedule_state")
+                f"check {contract.rig_name(contract.SCHEDULE_STATE)}")
     return result.result().result.message
 
 

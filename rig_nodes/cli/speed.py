@@ -16,9 +16,10 @@ import signal
 import time
 from collections.abc import Callable, Iterator
 
+from rig_nodes import contract
 from rig_nodes.errors import RigError
 
-DEFAULT_NAMESPACE = "/rig"
+DEFAULT_NAMESPACE = contract.NAMESPACE
 #: A command or request not answered within this long is sent again, s.
 RESEND_S = 1.0
 
@@ -148,7 +149,7 @@ class RosSession:
     def node_ratio(self, namespace: str, timeout: float) -> float:
         """The speed node's hp_ratio parameter."""
         from rcl_interfaces.srv import GetParameters
-        service = f"{namespace.rstrip('/')}/speed_command/get_parameters"
+        service = f"{namespace.rstrip('/')}/{contract.SPEED_COMMAND}/get_parameters"
         client = self.node.create_client(GetParameters, service)
         answer = self.call(client, GetParameters.Request(names=["hp_ratio"]), timeout,
                            f"the speed node's hp_ratio ({service})")
@@ -166,7 +167,7 @@ class RosSession:
         from rig_interfaces.msg import ScheduleState
         from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
         ns = namespace.rstrip("/")
-        topic = f"{ns}/speed_command"
+        topic = f"{ns}/{contract.SPEED_COMMAND_TOPIC}"
         pub = self.node.create_publisher(Float64MultiArray, topic, 10)
         # The node quotes this label in its acknowledgement, so an earlier equal command's
         # state (same tag) is never taken for the answer to this one.
@@ -181,7 +182,7 @@ class RosSession:
                     replies and msg.message.startswith(tag + ":")):
                 replies.append(msg)     # the answer, then the state it leads to
 
-        state_topic = f"{ns}/schedule_state"
+        state_topic = f"{ns}/{contract.SCHEDULE_STATE}"
         sub = self.node.create_subscription(ScheduleState, state_topic, on_state, 10)
         self.wait_matched(timeout, [
             (lambda: pub.get_subscription_count() > 0, f"subscriber of {topic}"),
