@@ -293,7 +293,8 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
     if not ranges and operating_range_rpm is None and schedule is None:
         ranges, source, notes = resolve_ranges(recorded_schedule=record.schedule_name)
     result, notes_track = track_record(record, order_list, bandwidth_hz, output_rate_hz)
-    criticals, rejected = [], []
+    criticals: list[Any] = []
+    rejected: list[Any] = []
     for o in [o for o in result.orders if o.harmonic == 1]:
         for cs in find_critical_speeds(result, ranges.get(o.shaft), orders=[o],
                                        include_rejected=True):

@@ -53,7 +53,9 @@ class SequenceWatch:
     def check(self, block: SampleBlockData) -> str:
         seq, expected = block.sequence, self._next
         status = "next"
-        if expected is not None and (seq < expected or block.stamp_ns <= self._last_stamp):
+        last = self._last_stamp
+        if expected is not None and last is not None and (seq < expected or
+                                                          block.stamp_ns <= last):
             if seq == expected - 1 and block.stamp_ns == self._last_stamp:
                 self.duplicates += 1
                 return "duplicate"

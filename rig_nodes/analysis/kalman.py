@@ -221,8 +221,9 @@ class _Growable:
 
     def _alloc(self, cap: int) -> None:
         old = getattr(self, "arrays", None)
-        self.arrays = {k: np.zeros((cap,) + s, dtype=self._dtypes.get(k, np.float64))
-                       for k, s in self._shapes.items()}
+        self.arrays: dict[str, np.ndarray] = {
+            k: np.zeros((cap,) + s, dtype=self._dtypes.get(k, np.float64))
+            for k, s in self._shapes.items()}
         if old is not None:
             for k in old:
                 self.arrays[k][:self.size] = old[k][:self.size]
@@ -280,7 +281,7 @@ class KalmanOrderEstimator:
             _prior_block(self.P, 4 * k, self.slope_variance)
         self.nv = np.zeros((2, self.n_ch))
         self.steps.size = self.outs.size = 0
-        self.first_step = None        # j of the first step of the run
+        self.first_step: int | None = None   # j of the first step of the run
         self.base_step = 0            # j of store row 0
         self.base_out = 0             # ordinal of output row 0
         self._restart = np.zeros(self.n_ord, dtype=np.int64)
@@ -299,8 +300,8 @@ class KalmanOrderEstimator:
             return
         if self.first_step is None:
             self.first_step = self.base_step = int(steps[0])
-            self.base_out = -(-self.first_step // self.every)
-            self._restart[:] = self.first_step
+            self.base_out = -(-int(steps[0]) // self.every)
+            self._restart[:] = int(steps[0])
         j0 = int(steps[0])
         if j0 != self.stored_end:
             raise AssertionError("decimated steps must be contiguous within a run")

@@ -201,7 +201,8 @@ class _TrackerCore:
         self._empty = self.result([])
 
     # -- time of a global input sample index --------------------------------------------
-    def time_of_sample(self, sample) -> Any:
+    def time_of_sample(self, sample: Any) -> Any:
+        assert self.t_origin is not None, "no sample has been taken yet"
         return self.t_origin + np.asarray(sample) / self.setup.fs_hz
 
     def time_of_step(self, step: int) -> float:
@@ -248,7 +249,7 @@ class _TrackerCore:
     def end_run(self, reason: str) -> list[dict]:
         """Finish the current run ('end' of data or a 'gap'): smooth what is left."""
         est = self.est
-        chunks = []
+        chunks: list[dict] = []
         if est.first_step is not None and self.setup.lag_steps != 0 and est.outs.size:
             est.smooth(est.stored_end)
             chunks.append(self._chunk(slice(0, est.outs.size), est.outs["xs"], reason))
@@ -522,6 +523,7 @@ class StreamingOrderTracker:
             core.t_origin = t_first
         else:
             expected = self.next_t0
+            assert expected is not None             # t_origin is set
             offset = (t_first - expected) * s.fs_hz
             if offset < -0.5:
                 raise RigError(f"t0 = {t_first!r}: overlaps the previous block, which ended "
