@@ -1,19 +1,23 @@
 """Field layouts (cdr.py) and type names of the messages the rig reads and writes.
 
 Written out from the .msg files of rig_interfaces (ros_ws/src/rig_interfaces),
-std_msgs and sensor_msgs; tests/unit/msgs/test_msgs_cdr.py checks each one
-against rclpy's serializer.
+std_msgs and sensor_msgs, so the numpy codecs are built at import without reading
+files; tests/unit/msgs/test_msgs_layouts.py derives each from the installed .msg
+text and compares them field by field, tests/unit/msgs/test_msgs_cdr.py checks the
+bytes against rclpy's serializer.
 """
 
 from __future__ import annotations
 
+from rig_nodes import contract
 from rig_nodes.msgs.cdr import Layout
 
-SAMPLE_BLOCK_TYPE = "rig_interfaces/msg/SampleBlock"
-KEYPHASOR_EVENTS_TYPE = "rig_interfaces/msg/KeyphasorEvents"
-ORDER_TRACK_ARRAY_TYPE = "rig_interfaces/msg/OrderTrackArray"
-SCHEDULE_STATE_TYPE = "rig_interfaces/msg/ScheduleState"
-JOINT_STATE_TYPE = "sensor_msgs/msg/JointState"
+# The type names are the contract's (declared once, there).
+SAMPLE_BLOCK_TYPE = contract.SAMPLE_BLOCK_TYPE
+KEYPHASOR_EVENTS_TYPE = contract.KEYPHASOR_TYPE
+ORDER_TRACK_ARRAY_TYPE = contract.ORDER_TRACK_ARRAY_TYPE
+SCHEDULE_STATE_TYPE = contract.SCHEDULE_STATE_TYPE
+JOINT_STATE_TYPE = contract.JOINT_STATE_TYPE
 
 TIME: Layout = (("sec", "int32"), ("nanosec", "uint32"))
 HEADER: Layout = (("stamp", TIME), ("frame_id", "string"))
