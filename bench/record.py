@@ -15,7 +15,7 @@ Figures last, one ``name: value`` each:
 * ``bag_to_rrd_rtf`` -- seconds of sim time per wall second that ``rig view``
   (`export_bag`: decoding, offline order tracking, Campbell and mode panels,
   writing the .rrd) converts, on a 60 s default run-up bag written from the
-  simulation core without a ROS graph (rig_nodes.viz.sim_bag)
+  simulation core without a ROS graph (rig_nodes.testing.sim_bag)
 * ``recorder_rtf_20khz`` -- real-time factor the recorder sustains for one
   20 kHz probe topic in 200-sample blocks (blocks/s x 200 / 20000)
 * ``recorder_blocks_per_s``, ``recorder_mb_per_s``, ``recorder_dropped_blocks``
@@ -199,7 +199,7 @@ def bag_to_rrd_rtf(bag: Path) -> float | None:
     an .rrd per wall second, for the default run-up bag.
 
     The bag is the simulation core with config/simulator.yaml following schedule
-    'runup' (60 s), written beside ``bag`` by rig_nodes.viz.sim_bag: the messages the
+    'runup' (60 s), written beside ``bag`` by rig_nodes.testing.sim_bag: the messages the
     simulation node publishes, with no ROS graph, so the figure is the conversion's
     alone and the same bag every run. The time is that of `export_bag` -- what
     ``rig view`` runs: decoding, offline order tracking, Campbell and mode panels,

@@ -191,6 +191,11 @@ def _directory(where: str, value: Any) -> str:
     return value
 
 
+def _hp_ratio(where: str, value: Any) -> float:
+    from rig_nodes.schedule.fields import hp_ratio_value
+    return hp_ratio_value(value)
+
+
 def _lag(where: str, value: Any) -> float:
     lag = v.number(where, value, low=-1.0, high=60.0, unit="s")
     if lag < 0 and lag != -1:
@@ -291,8 +296,9 @@ SPEED_COMMAND = Schema("speed_command", (
     Param("default_rate_rpm_s", 100.0, "LP rate of commands without a rate and of the "
           "approach to a schedule (also within the LP limits: min_band_rate_rpm_s.."
           "max_acceleration_rpm_s)", "r/min/s", low=0.0, low_open=True, live=True),
-    Param("hp_ratio", 1.5, "HP/LP ratio of a command that gives only LP", "HP/LP speed ratio",
-          low=0.0, low_open=True, high=10.0, live=True),
+    Param("hp_ratio", 1.5, "HP/LP ratio of a command that gives only LP: -10..10, not 0 "
+          "(negative: counter-rotating HP)", "HP/LP speed ratio", kind=CUSTOM,
+          check=_hp_ratio, live=True),
     Param("max_command_rate_hz", 50.0, "direct commands evaluated per second (wall time); a "
           "newer command replaces a waiting one (dropped)", "Hz", low=MIN_RATE_HZ,
           high=MAX_RATE_HZ),
@@ -308,8 +314,8 @@ SPEED_COMMAND = Schema("speed_command", (
 # operator can use is a typo, not a wish (1e300 would otherwise be taken). The tracker's
 # parameters are live: the tracker starts afresh with the next block.
 ANALYZER = Schema("analyzer", (
-    Param("orders", ["1xLP", "1xHP", "2xLP", "2xHP"], "orders to track", kind=CUSTOM,
-          check=_orders),
+    Param("orders", ["1xLP", "1xHP", "2xLP", "2xHP"], "orders to track (order_spec.py: n xLP, "
+          "n xHP with n rational, a xLP +/- b xHP; at most 16)", kind=CUSTOM, check=_orders),
     Param("bandwidth_hz", 0.0, "tracking bandwidth; 0 = automatic from sweep_rate_rpm_per_s",
           "Hz", low=0.0, high=100.0, live=True),
     Param("sweep_rate_rpm_per_s", 150.0, "fastest shaft ramp expected (automatic bandwidth: "

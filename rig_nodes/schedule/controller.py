@@ -18,13 +18,14 @@ from rig_nodes.errors import RigError
 from rig_nodes.paths import SCHEDULES_DIR
 from rig_nodes.schedule.bounds import MAX_NAME_CHARS, bounded, clip, excerpt
 from rig_nodes.schedule.command import command_tag, parse_command
+from rig_nodes.schedule.fields import hp_ratio_value
 from rig_nodes.schedule.limits import SpeedLimits, check_schedule
 from rig_nodes.schedule.loader import load_schedule_file, parse_schedule, resolve_schedule_path
 from rig_nodes.schedule.runner import DONE, IDLE, PAUSED, REJECTED, RUNNING, ScheduleRunner
 from rig_nodes.schedule.schedule import Schedule, linear_move
 from rig_nodes.schedule.track import SPEED_TOLERANCE_RPM
 from rig_nodes.schedule.units import rad_s_to_rpm, rpm_to_rad_s
-from rig_nodes.validation import fail, number, positive
+from rig_nodes.validation import fail, number
 
 #: ScheduleState.schedule while a direct command is being followed.
 COMMAND = "command"
@@ -86,7 +87,7 @@ class SpeedController:
 
     def set_hp_ratio(self, ratio: float) -> None:
         """The HP/LP ratio of a command that gives only LP."""
-        self.hp_ratio = positive("hp_ratio", ratio, "HP/LP speed ratio")
+        self.hp_ratio = hp_ratio_value(ratio)
 
     # --- clock --------------------------------------------------------------------
     def update(self, now: float) -> tuple[float, float]:

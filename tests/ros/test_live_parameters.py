@@ -82,16 +82,18 @@ def test_speed_command(spawn, rclpy_node, spin_until):
     described = params.describe("default_rate_rpm_s")
     assert not described.read_only and "r/min/s" in described.description
     assert "> 0" in described.additional_constraints
-    ratio = params.describe("hp_ratio").floating_point_range[0]
-    assert (ratio.from_value, ratio.to_value) == (0.0, 10.0)
+    rate = params.describe("publish_rate_hz").floating_point_range[0]
+    assert (rate.from_value, rate.to_value) == (1.0, 1000.0)
     # The example: a negative rate used to be "successful" and ignored.
     refused(params, "default_rate_rpm_s", -5.0,
             "default_rate_rpm_s = -5.0: must be a finite number > 0 (r/min/s)")
     # In the schema's range but over the loaded LP acceleration limit (300 r/min/s).
     refused(params, "default_rate_rpm_s", 1000.0, "max_acceleration_rpm_s")
     refused(params, "hp_ratio", math.nan, "hp_ratio")
-    refused(params, "hp_ratio", 11.0, "Parameter hp_ratio out of range Min: 0.0, Max: 10.0")
-    refused(params, "hp_ratio", 0.0, "hp_ratio = 0.0: must be a finite number > 0")
+    refused(params, "publish_rate_hz", 2000.0, "Parameter publish_rate_hz out of range Min: 1.0, "
+                                               "Max: 1000.0")
+    refused(params, "hp_ratio", 11.0, "hp_ratio = 11.0: must be a finite number >= -10 and <= 10")
+    refused(params, "hp_ratio", 0.0, "hp_ratio = 0.0: must not be 0")
     refused(params, "limits_file", "/tmp/other.yaml", "read-only")
     assert params.describe("limits_file").read_only
 

@@ -340,7 +340,7 @@ def test_rig_analyze_prints_a_table_or_json_and_names_bad_input(full, tmp_path, 
 # -- short, steady, coast-down and damaged runs, default options ----------------------------
 # Bags of the simulator as the rig runs it (config/simulator.yaml: from rest, drive limits
 # 500 / 750 r/min/s, 0.05 um noise; 5 kHz to keep the tests quick), written by
-# rig_nodes.viz.sim_bag.  Before the fix every one of them failed with "bandwidth_hz =
+# rig_nodes.testing.sim_bag.  Before the fix every one of them failed with "bandwidth_hz =
 # 4.96: must be < 3.03 Hz": the automatic bandwidth (the spin-up's sqrt(25 Hz/s) = 5 Hz)
 # did not fit the estimation rate of their low top speed.
 SPIN_UP_SWEEP_HZ_PER_S = 2 * 750.0 / 60.0      # 2xHP at the HP drive's 750 r/min/s

@@ -13,12 +13,14 @@ from rig_nodes.paths import CONFIG_DIR
 
 def test_descriptor_carries_meaning_unit_range_and_read_only():
     speed = NODE_PARAMETERS["speed_command"]
-    ratio = runtime.descriptor(speed["hp_ratio"], read_only=False)
-    assert "HP/LP ratio" in ratio.description and "(live)" in ratio.description
-    assert (ratio.floating_point_range[0].from_value,
-            ratio.floating_point_range[0].to_value) == (0.0, 10.0)
-    assert ratio.additional_constraints == "must be a finite number > 0 and <= 10 (HP/LP speed ratio)"
-    assert ratio.dynamic_typing and not ratio.read_only
+    rate = runtime.descriptor(speed["publish_rate_hz"], read_only=False)
+    assert "speed_setpoint rate" in rate.description and "(live)" in rate.description
+    assert (rate.floating_point_range[0].from_value,
+            rate.floating_point_range[0].to_value) == (1.0, 1000.0)
+    assert rate.additional_constraints == "must be a finite number >= 1 and <= 1000 (Hz)"
+    assert rate.dynamic_typing and not rate.read_only
+    ratio = runtime.descriptor(speed["hp_ratio"], read_only=False)   # checked by the schema
+    assert "counter-rotating" in ratio.description and not ratio.floating_point_range
     rate = runtime.descriptor(speed["default_rate_rpm_s"], read_only=False)
     assert not rate.floating_point_range              # one-sided: the schema checks it
     assert "> 0" in rate.additional_constraints

@@ -2,7 +2,7 @@
 
 The bags are written from the simulator core with the viewer's own CDR
 encoder (rig_nodes.msgs, checked against rclpy in test_msgs_cdr.py) and the project's
-BagWriter (rig_nodes/viz/sim_bag.py), so no ROS graph is needed.  Each .rrd
+BagWriter (rig_nodes/testing/sim_bag.py), so no ROS graph is needed.  Each .rrd
 must pass ``rerun rrd verify`` and hold the expected entities with row counts
 that follow from the block sizes and decimation strides; the offline 1x
 tracks read back from the file must agree with the model's steady-state
