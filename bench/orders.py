@@ -24,10 +24,10 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from analyzer import DURATION_S, FS, N_CHANNELS, ORDERS, run_up  # noqa: E402
+from analyzer import DURATION_S, FS, N_CHANNELS, ORDERS, run_up
 
-from rig_nodes.analysis import track_orders  # noqa: E402
-from rig_nodes.analysis.spectrum import waterfalls  # noqa: E402
+from rig_nodes.analysis import track_orders
+from rig_nodes.analysis.spectrum import waterfalls
 
 MANY_ORDERS = ORDERS + ("0.5xLP", "1/3xHP", "1xHP-1xLP", "2xLP+1xHP", "3xLP", "2xHP-1xLP")
 
