@@ -8,12 +8,13 @@ the topics, services and actions). Every node's parameters are a `Schema` of
 * a change on the running node (``ros2 param set``: refused with the reason,
   or applied live when the parameter is ``live``; the others are read-only,
   a change needs a restart),
-* the YAML files under ``config/`` (tests/unit/nodes/test_node_parameters.py),
+* the YAML files under ``config/`` (tests/unit/nodes/test_contract.py),
 * ``ros2 param describe``: the ROS descriptor is built from the `Param`
   (`rig_nodes.nodes.runtime`).
 
-A failed check raises `ConfigError` naming the parameter, the value and what
-is allowed (`rig_nodes.validation`). No ROS import here.
+A failed check raises `ConfigError` (a RigError from the few checks that are
+another module's, e.g. the analyzer's orders) naming the parameter, the value
+and what is allowed (`rig_nodes.validation`). No ROS import here.
 """
 
 from __future__ import annotations
@@ -151,10 +152,6 @@ class Schema:
         self.check_names(values)
         return {p.name: p.validate(values.get(p.name, p.default), option(p.name))
                 for p in self}
-
-
-def subset(schema: Schema, names: Iterable[str]) -> dict[str, Param]:
-    return {name: schema[name] for name in names}
 
 
 # --- checks shared by several nodes ---------------------------------------------------
