@@ -47,7 +47,7 @@ from rig_nodes.msgs import SampleBlockEncoder, stamp_fields
 from rig_nodes.nodes import runtime
 from rig_nodes.nodes.readiness import Readiness
 from rig_nodes.parameters import SIMULATOR
-from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS, Simulator, sim_config
+from rig_nodes.sim import BLOCK_PRECISION, SHAFT_CHANNELS, SHAFT_UNITS, Simulator, sim_config
 from rig_nodes.sim.config import PARAMS as SIM_PARAMS
 from rig_nodes.units import RAD_S_PER_RPM, RPM_PER_RAD_S
 
@@ -100,7 +100,8 @@ class SimulatorNode(runtime.RigNode):
             contract.SHAFT_BLOCK: (list(SHAFT_CHANNELS), list(SHAFT_UNITS)),
         }
         # Serialized directly from the arrays (rig_nodes/msgs/sample_block.py): no message objects.
-        self.encoders = {name: SampleBlockEncoder(self.get_name(), *chans)
+        self.encoders = {name: SampleBlockEncoder(self.get_name(), *chans,
+                                                  precision=BLOCK_PRECISION[name])
                          for name, chans in self.channels.items()}
         self.sequence = {name: 0 for name in (*self.pub, "kp_lp", "kp_hp")}
         self.lock = threading.Lock()
