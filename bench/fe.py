@@ -2,24 +2,26 @@
 
 Goal: the Campbell diagram under 1 s on one core (ROSS takes 2-4 s for 50
 speeds on a 138-DOF co-axial rotor). The sweeps solve in the modal basis of
-`fe_reduction` (the default `fe.reduction_modes`); measured in the same run:
+`model.reduction` (the default `fe.reduction_modes`); measured in the same run:
 one full 2n-state eigen-solve vs one in the basis, and the FE sweeps relative
 to the lumped model's.
 """
 
-import sys
 from dataclasses import replace
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _util import best_time, print_figures  # noqa: E402
+import numpy as np
+from _util import best_time, print_figures
 
-import numpy as np  # noqa: E402
-
-from rig_nodes.model import (RAD_S_PER_RPM, build_lumped, campbell,  # noqa: E402
-                             default_unbalances, load_rotor_config, unbalance_response)
-from rig_nodes.model.fe import build_fe, fe_config_of  # noqa: E402
-from rig_nodes.model.modal import eigen  # noqa: E402
+from rig_nodes.model import (
+    RAD_S_PER_RPM,
+    build_lumped,
+    campbell,
+    default_unbalances,
+    load_rotor_config,
+    unbalance_response,
+)
+from rig_nodes.model.fe import build_fe, fe_config_of
+from rig_nodes.model.modal import eigen
 
 
 def main():

@@ -42,10 +42,14 @@ import numpy as np
 from rig_nodes import validation
 from rig_nodes.analysis import bandwidth as bw
 from rig_nodes.analysis import inputs
-from rig_nodes.analysis.bag_record import (KEYPHASOR_TOPIC, PROBES_TOPIC, SHAFT_TOPIC,
-                                           BagRecord, read_bag_record)
-from rig_nodes.analysis.bode import (REJECTIONS, CriticalSpeed, bode_curves,
-                                     find_critical_speeds)
+from rig_nodes.analysis.bag_record import (
+    KEYPHASOR_TOPIC,
+    PROBES_TOPIC,
+    SHAFT_TOPIC,
+    BagRecord,
+    read_bag_record,
+)
+from rig_nodes.analysis.bode import REJECTIONS, CriticalSpeed, bode_curves, find_critical_speeds
 from rig_nodes.analysis.coincidence import notes as coincidence_notes
 from rig_nodes.analysis.error_bound import bound_deg, reflag_close_orders
 from rig_nodes.analysis.operating_ranges import Ranges, resolve_ranges
@@ -54,9 +58,15 @@ from rig_nodes.analysis.quality import Quality
 from rig_nodes.analysis.result import OrderTrackResult
 from rig_nodes.analysis.spectrum import plot_waterfall, record_waterfalls, spectrum_summary
 from rig_nodes.analysis.sweep_correction import steady_state_estimates
-from rig_nodes.analysis.tracker import (DEFAULT_OUTPUT_RATE_HZ, choose_bandwidth,
-                                        record_order_frequencies, record_passband, track_orders)
+from rig_nodes.analysis.tracker import (
+    DEFAULT_OUTPUT_RATE_HZ,
+    choose_bandwidth,
+    record_order_frequencies,
+    record_passband,
+    track_orders,
+)
 from rig_nodes.errors import RigError
+from rig_nodes.units import RPM_PER_RAD_S
 
 SUMMARY_FILE = "summary.json"
 BODE_TABLE_FILE = "bode.csv"
@@ -366,7 +376,8 @@ def analyze_bag(bag_path, output_dir=None, *, orders: Any = None, bandwidth_hz: 
         from rig_nodes.analysis.slow_roll import compensate
         result, slow_roll = compensate(result, slow_roll_rpm)
     result, bound = reflag_close_orders(result)
-    criticals, rejected = [], []
+    criticals: list[Any] = []
+    rejected: list[Any] = []
     for o in [o for o in result.orders if o.harmonic == 1]:
         for cs in find_critical_speeds(result, ranges.get(o.shaft), orders=[o],
                                        include_rejected=True):
@@ -463,7 +474,7 @@ def _speed_rates(result: OrderTrackResult) -> dict[str, np.ndarray]:
     """d(speed)/dt of each shaft at the estimate times, r/min/s."""
     out = {}
     for s, w in result.shaft_speed_rad_s.items():
-        rpm = w * 60.0 / (2.0 * math.pi)
+        rpm = w * RPM_PER_RAD_S
         out[s] = np.gradient(rpm, result.times) if len(rpm) > 1 else np.zeros_like(rpm)
     return out
 

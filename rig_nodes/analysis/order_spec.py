@@ -125,7 +125,7 @@ class Order:
         return float(abs(self.lp) + abs(self.hp))
 
     @property
-    def line(self) -> "Order":
+    def line(self) -> Order:
         """The order with its sign fixed (first non-zero coefficient positive): o and -o
         are one line of a real signal (module doc)."""
         first = self.lp if self.lp != 0 else self.hp

@@ -20,6 +20,7 @@ from rig_nodes.model.config import RotorConfig, load_rotor_config
 from rig_nodes.model.elements import (
     Attachment,
     BeamConnector,
+    Element,
     FlexibleShaftStation,
     GroundSupport,
     InterShaftBearing,
@@ -41,8 +42,9 @@ def lumped_elements(cfg: RotorConfig) -> list:
     def at(disc: str, x: float) -> Attachment:
         return Attachment(dofs[disc], x - d[disc].x)
 
-    elements: list = [RigidDisc(name, p.rotor, at(name, p.x), p.mass, p.diametral_inertia,
-                                p.polar_inertia) for name, p in d.items()]
+    elements: list[Element] = [RigidDisc(name, p.rotor, at(name, p.x), p.mass,
+                                         p.diametral_inertia, p.polar_inertia)
+                               for name, p in d.items()]
     for s in cfg.supports.values():
         elements.append(GroundSupport(s.name, at(s.disc, s.x), s.ky, s.kz, s.cy, s.cz))
     for b in cfg.inter_shaft_bearings.values():

@@ -20,9 +20,8 @@ from rig_nodes.analysis import OrderTrackResult, angle_from_keyphasor, track_ord
 from rig_nodes.analysis.orders import parse_order, parse_orders, shafts_of
 from rig_nodes.errors import RigError
 from rig_nodes.msgs import KeyphasorData, OrderTrackArrayData
+from rig_nodes.units import RPM_PER_RAD_S
 from rig_nodes.viz.streams import SampleRun
-
-RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 
 
 @dataclass(frozen=True)

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from rig_nodes.analysis import StreamingOrderTracker, track_orders
-from rig_nodes.analysis import synthetic as sy
 from rig_nodes.analysis.coincidence import merge_map
 from rig_nodes.analysis.order_spec import coincidence_ratios, coincident_pairs, parse_orders
 from rig_nodes.analysis.result import OrderTrackResult
+from rig_nodes.testing import synthetic as sy
 
 FS = 5000.0
 NOISE = 0.1

@@ -16,8 +16,8 @@ from rig_nodes.model import build_lumped, default_unbalances, load_rotor_config
 from rig_nodes.paths import CONFIG_DIR
 from rig_nodes.schedule import load_schedule
 from rig_nodes.sim.config import PARAMS as SIM_PARAMS
+from rig_nodes.testing.sim_bag import write_simulated_bag
 from rig_nodes.validation import load_yaml
-from rig_nodes.viz.sim_bag import write_simulated_bag
 
 RIG = str(Path(sys.executable).parent / "rig")
 

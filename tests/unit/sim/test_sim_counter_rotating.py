@@ -12,8 +12,13 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from rig_nodes.model import (RAD_S_PER_RPM, Unbalance, build_lumped, load_rotor_config,
-                             unbalance_response)
+from rig_nodes.model import (
+    RAD_S_PER_RPM,
+    Unbalance,
+    build_lumped,
+    load_rotor_config,
+    unbalance_response,
+)
 from rig_nodes.model.unbalance import force_pattern
 from rig_nodes.paths import CONFIG_DIR
 from rig_nodes.sim import SimConfig, Simulator
@@ -92,7 +97,7 @@ def test_keyphasors_fire_where_each_angle_passes_a_multiple_of_two_pi(system):
     sim = Simulator(system, UNB, SimConfig(initial_speed=(w, -1.5 * w)))
     sim.set_setpoint(w, -1.5 * w)
     blocks = [sim.run(1950) for _ in range(5)]       # 0.4875 s: 24.4 LP and 36.6 HP turns
-    for r, name, speed in ((0, "lp", w), (1, "hp", -1.5 * w)):
+    for _r, name, speed in ((0, "lp", w), (1, "hp", -1.5 * w)):
         times = np.concatenate([b.keyphasor[name][1] for b in blocks])
         firsts = [b.keyphasor[name][0] for b in blocks]
         turns = int(abs(speed) * 5 * 1950 / 20000 / (2 * math.pi))
