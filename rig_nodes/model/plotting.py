@@ -46,11 +46,12 @@ def place_labels(fig, ax, labels) -> None:
     (its marker stays)."""
     renderer = fig.canvas.get_renderer()
     box = ax.get_window_extent(renderer)
-    placed = []
+    placed: list[Any] = []
     for x, y, text, style in labels:
         style = dict(style)
         optional = style.pop("optional", False)    # dropped where there is no free place
-        ann, free = None, False
+        ann: Any = None
+        free = False
         for dx, dy in LABEL_OFFSETS:
             if ann is not None:
                 ann.remove()

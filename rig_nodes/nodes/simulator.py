@@ -8,7 +8,7 @@ Publishes (names relative to the node namespace, ``/rig`` by default):
   keyphasor       rig_interfaces/KeyphasorEvents  once-per-rev times per shaft
   /clock          rosgraph_msgs/Clock          sim time (end of each block)
   /diagnostics    diagnostic_msgs/DiagnosticArray  health, real-time factor, rejects
-  faults          std_msgs/String (JSON)       the fault labels, latched (rig_nodes/faults/labels.py)
+  faults          std_msgs/String (JSON)       fault labels, latched (rig_nodes/faults/labels.py)
 Takes:
   speed_setpoint  sensor_msgs/JointState       names lp/hp, velocity rad/s
 Serves:

@@ -236,10 +236,10 @@ def _say(text: str, stream, same_line: bool = False) -> None:
 
 def run_rig(opts: RunOptions, stream=sys.stdout) -> RunResult:
     """Run the rig once and write its report; RigError on bad input or a failed node."""
+    from rig_nodes.faults.spec import check_faults
     from rig_nodes.launch import read_launch_file
     from rig_nodes.model.config import load_rotor_config, rotor_config_path
     from rig_nodes.model.registry import build_model
-    from rig_nodes.faults.spec import check_faults
     from rig_nodes.schedule import load_schedule
 
     wall0 = time.monotonic()

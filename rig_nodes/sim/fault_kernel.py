@@ -14,8 +14,14 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from rig_nodes.faults import (crack, intershaft_bearing, looseness, misalignment, rub,
-                              unbalance_change)
+from rig_nodes.faults import (
+    crack,
+    intershaft_bearing,
+    looseness,
+    misalignment,
+    rub,
+    unbalance_change,
+)
 
 
 @njit(cache=True)

@@ -111,7 +111,8 @@ class FaultIntegrator:
         self._basis = None                 # coefficients for the new rows at the next call
 
     def labels(self, t: float) -> list[dict]:
-        return [{"id": i, **s.to_dict(), "active": s.active(t)} for i, s in zip(self.ids, self.specs)]
+        return [{"id": i, **s.to_dict(), "active": s.active(t)}
+                for i, s in zip(self.ids, self.specs)]
 
     def physical_state(self) -> np.ndarray:
         if self._basis is None:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,6 +25,9 @@ from rig_nodes.sim.basis_cache import basis_table, lattice_speeds
 from rig_nodes.sim.config import MAX_ANGLE_PER_SAMPLE, SimConfig
 from rig_nodes.sim.kernel import advance
 from rig_nodes.sim.sensors import ProbeConditioning
+
+if TYPE_CHECKING:
+    from rig_nodes.sim.faulted import FaultIntegrator
 
 CHUNK = 4096   # samples per compiled-loop call
 SHAFT_CHANNELS = ("lp_angle", "lp_speed", "hp_angle", "hp_speed")
@@ -101,7 +105,7 @@ class Simulator:
         self.diverged = ""                                 # why the run stopped, if it did
         # Fault forces (rig_nodes/sim/faulted.py): None until a fault is set, so a run
         # without faults never leaves the linear kernel's code path.
-        self.faults = None
+        self.faults: FaultIntegrator | None = None
         if faults:
             self.set_faults(faults)
 

@@ -11,8 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from rig_nodes.analysis import track_orders
 from rig_nodes.analysis import synthetic as sy
+from rig_nodes.analysis import track_orders
 from rig_nodes.analysis.slow_roll import compensate
 from rig_nodes.errors import RigError
 

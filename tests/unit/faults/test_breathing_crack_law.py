@@ -129,15 +129,21 @@ def test_rotating_stiffness_symmetry_and_fast_force():
 def test_tension_side_of_a_sagging_beam():
     # pinned-pinned beam sagging along −z: its curvature z'' > 0, the −z fibre stretches
     x = 0.3 * L
-    w = lambda s: -1e-4 * math.sin(math.pi * s / L)
-    dw = lambda s: -1e-4 * math.pi / L * math.cos(math.pi * s / L)
+    def w(s):
+        return -1e-4 * math.sin(math.pi * s / L)
+
+    def dw(s):
+        return -1e-4 * math.pi / L * math.cos(math.pi * s / L)
     # local (y, z, θy, θz) at the ends: z-plane slope is −θy
     u = np.array([0, w(0), -dw(0), 0, 0, w(L), -dw(L), 0])
     my, mz = moment_rows(EI, L, x) @ u          # EI × curvature at x
     assert my == 0.0 and mz > 0
     assert tension_direction(my, mz) == pytest.approx(-math.pi / 2)
     # cubic Hermite interpolation is exact for a cubic
-    p = lambda s: 1e-3 * (s ** 3 - 0.5 * s ** 2)
-    dp = lambda s: 1e-3 * (3 * s ** 2 - s)
+    def p(s):
+        return 1e-3 * (s ** 3 - 0.5 * s ** 2)
+
+    def dp(s):
+        return 1e-3 * (3 * s ** 2 - s)
     u = np.array([p(0), 0, 0, dp(0), p(L), 0, 0, dp(L)])
     assert (moment_rows(EI, L, x) @ u)[0] == pytest.approx(EI * 1e-3 * (6 * x - 1), rel=1e-10)

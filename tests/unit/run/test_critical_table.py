@@ -5,8 +5,14 @@ import numpy as np
 import pytest
 
 from rig_nodes.model import build_lumped, default_unbalances, load_rotor_config
-from rig_nodes.run.report import (compare, critical_table_markdown, critical_table_text,
-                                  group_by_plane, model_predictions, steady_state_peaks)
+from rig_nodes.run.report import (
+    compare,
+    critical_table_markdown,
+    critical_table_text,
+    group_by_plane,
+    model_predictions,
+    steady_state_peaks,
+)
 
 
 @pytest.fixture(scope="module")
