@@ -23,8 +23,8 @@ import numpy as np
 import pytest
 
 from rig_nodes.analysis import Quality, track_orders
-from rig_nodes.analysis import synthetic as sy
 from rig_nodes.analysis.error_bound import bound_deg, reflag_close_orders
+from rig_nodes.testing import synthetic as sy
 
 FS = 2000.0
 ORDERS = ("1xLP", "1xHP", "2xLP", "2xHP")

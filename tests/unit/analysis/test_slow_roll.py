@@ -11,10 +11,10 @@ import math
 import numpy as np
 import pytest
 
-from rig_nodes.analysis import synthetic as sy
 from rig_nodes.analysis import track_orders
 from rig_nodes.analysis.slow_roll import compensate
 from rig_nodes.errors import RigError
+from rig_nodes.testing import synthetic as sy
 
 FS = 2000.0
 RUNOUT = 2.0 * np.exp(0.5j)          # um 0-pk
