@@ -10,7 +10,6 @@ reasons a hand-edited file would be.
 
 from __future__ import annotations
 
-import copy
 import re
 from typing import Any
 
@@ -81,12 +80,20 @@ def get_value(raw: dict, keys: tuple[str | int, ...]) -> Any:
 
 
 def with_values(raw: dict, values: dict[tuple[str | int, ...], float]) -> dict:
-    """A deep copy of the config mapping with the parameters at `values` replaced."""
-    out = copy.deepcopy(raw)
+    """The config mapping with the parameters at `values` replaced. Copy on write: only
+    the containers on the changed paths are copied, the rest is shared with `raw` (which
+    is never changed), so a case costs microseconds, not a deep copy of the file."""
+    out: Any = dict(raw)
+    copied = {id(out)}
     for keys, value in values.items():
-        node: Any = out
+        node = out
         for key in keys:
-            node = node[key]
+            child = node[key]
+            if id(child) not in copied:
+                child = dict(child) if isinstance(child, dict) else list(child)
+                node[key] = child
+                copied.add(id(child))
+            node = child
         node["value"] = float(value)
     return out
 

@@ -139,7 +139,8 @@ def _grid_section(campaign, rows, out: Path, files) -> list[str]:
     for metric in metrics:
         for tag, group in groups:
             group = sorted(group, key=lambda r: r[pcol])
-            ax.plot(_col(group, pcol), _col(group, metric), "o-", ms=3,
+            ax.plot(_col(group, pcol), _col(group, metric), "o-" if "1xLP" in metric else "s--",
+                    ms=3,
                     label=_label(metric) + tag)
     if first.scale == "log":
         ax.set_xscale("log")
