@@ -61,7 +61,7 @@ def run_campaign(campaign: Campaign, *, out_dir: Path | None = None, workers: in
     progress = Progress(campaign.name, len(tasks), len(done), progress_stream)
 
     def on_row(row: dict) -> None:
-        store.append(prints[row["case"]], row)
+        row = store.append(prints[row["case"]], row)
         rows.append(row)
         progress.update(row.get("status") != "succeeded")
 

@@ -213,6 +213,15 @@ def _name(where: str, value: Any) -> str:
     return value
 
 
+def _text(where: str, value: Any) -> str:
+    """A case's name: one line of printable text."""
+    if not isinstance(value, str) or not value or len(value) > MAX_NAME_CHARS \
+            or not value.isprintable():
+        raise v.fail(where, value, f"must be one line of 1..{MAX_NAME_CHARS} printable "
+                                   "characters")
+    return value
+
+
 def _base(raw: Any, kind: str, folder: Path) -> Base:
     v.check_keys("base", raw, (), BASE_KEYS)
     wrong = RUN_ONLY if kind == "model" else MODEL_ONLY
@@ -519,7 +528,7 @@ def _explicit(raw: Any, base: Base, kind: str, max_cases: int, folder: Path):
                 if key in entry:
                     raise ConfigError(f"{where}.{key}: not used by model cases; allowed keys: "
                                       "name, set, labels")
-        name = _name(f"{where}.name", entry.get("name", f"case {i}"))
+        name = _text(f"{where}.name", entry.get("name", f"case {i}"))
         if name in names:
             raise v.fail(f"{where}.name", name, "each case name once")
         names.add(name)

@@ -20,6 +20,8 @@ import os
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from rig_nodes import validation as v
 from rig_nodes.errors import RigError
 
@@ -38,7 +40,7 @@ def _jsonable(x: Any) -> Any:
         return {k: _jsonable(val) for k, val in x.items()}
     if isinstance(x, (list, tuple)):
         return [_jsonable(val) for val in x]
-    if hasattr(x, "item"):
+    if isinstance(x, np.generic):
         return _jsonable(x.item())
     return x
 
@@ -113,13 +115,17 @@ class CampaignStore:
                 rows[i] = e["row"]
         return {i: r for i, r in rows.items() if r.get("status") == "succeeded"}
 
-    def append(self, fingerprint: str, row: dict) -> None:
-        """One finished case, on disk before the next one is taken."""
-        line = json.dumps({"fingerprint": fingerprint, "row": _jsonable(row)}) + "\n"
+    def append(self, fingerprint: str, row: dict) -> dict:
+        """One finished case, on disk before the next one is taken; returns the row as the
+        journal holds it (plain JSON types, NaN as None), so a resumed campaign's rows are
+        the same as a fresh one's."""
+        row = _jsonable(row)
+        line = json.dumps({"fingerprint": fingerprint, "row": row}) + "\n"
         with open(self.journal_path, "a") as fh:
             fh.write(line)
             fh.flush()
             os.fsync(fh.fileno())
+        return row
 
     def write_dataset(self, rows: list[dict]) -> Path:
         """The Parquet dataset: one row per case, columns the union over the rows."""
