@@ -45,6 +45,9 @@ def run_case(task: dict, base_raw: dict) -> dict:
                            "worker": f"{socket.gethostname()}:{os.getpid()}"}
     row.update({f"param.{k}": float(x) for k, x in task["values"].items()})
     row.update({f"label.{k}": x for k, x in task.get("labels", {}).items()})
+    if task["kind"] == "run":
+        from rig_nodes.campaign.faults import fault_columns
+        row.update(fault_columns(task["faults"]))
     try:
         from rig_nodes.campaign import params as P
         raw = P.with_values(base_raw, {tuple(k): x for k, x in task["set"]})
@@ -120,27 +123,31 @@ def run_metrics(raw: dict, task: dict) -> dict[str, Any]:
     import yaml
 
     from rig_nodes.analysis.bag_analysis import analyze_bag, one_per_resonance
-    from rig_nodes.campaign.faults import fault_columns, fault_specs
+    from rig_nodes.campaign.faults import fault_specs
     from rig_nodes.run.offline import SimulateRequest, simulate
     keep = task["keep_bag"]
     work = Path(tempfile.mkdtemp(prefix=f"rig-case-{task['index']}-"))
     try:
         rotor_file = work / "rotor.yaml"
         rotor_file.write_text(yaml.safe_dump(raw, sort_keys=False))
+        schedule_file = work / f"{task['schedule_name']}.yaml"
+        schedule_file.write_text(task["schedule_text"])
         bag_dir = Path(task["bag_dir"]) if keep else work / "bag"
         if keep:
             bag_dir.parent.mkdir(parents=True, exist_ok=True)
             if bag_dir.exists():          # a case re-run on --resume: its old bag goes
                 shutil.rmtree(bag_dir)
         request = SimulateRequest(rotor_config=str(rotor_file), model=task["model"],
-                                  schedule=task["schedule"], duration_s=task["duration_s"],
+                                  schedule=str(schedule_file), duration_s=task["duration_s"],
                                   seed=task["seed"], faults=fault_specs(task["faults"]),
                                   bag_dir=str(bag_dir))
         sim = simulate(request)
         out: dict[str, Any] = {"sim_time_s": float(sim.sim_time_s),
                                "sim_wall_time_s": float(sim.wall_time_s)}
-        out.update(fault_columns(task["faults"]))
-        analysis = analyze_bag(str(sim.bag), None, orders=list(task["orders"]), plots=False)
+        ranges = task.get("operating_range_rpm")
+        analysis = analyze_bag(str(sim.bag), None, orders=list(task["orders"]), plots=False,
+                               operating_range_rpm=ranges,
+                               schedule=None if ranges else str(schedule_file))
         out["analysis_warnings"] = len(analysis.warnings)
         for order in [o.name for o in analysis.result.orders if o.harmonic == 1]:
             crits = sorted(one_per_resonance([c for c in analysis.critical_speeds
@@ -154,14 +161,38 @@ def run_metrics(raw: dict, task: dict) -> dict[str, Any]:
                 margin = c.separation_margin_pct if c else None
                 out[f"{pre}_margin_pct"] = math.nan if margin is None else margin
                 out[f"{pre}_probe"] = c.probe if c else ""
-        for key, peak in analysis.to_dict()["peak_response"].items():
-            order, channel = key.split(" ", 1)
-            amp = next(x for k, x in peak.items() if k.startswith("max_amplitude_0pk"))
-            out[f"peak_{order}_{channel}_um_0pk"] = math.nan if amp is None else amp
-            at = peak.get("at_speed_rpm")
-            out[f"peak_{order}_{channel}_rpm"] = math.nan if at is None else at
+        out.update(order_peaks(analysis.result))
         if keep:
             out["bag"] = str(sim.bag)
         return out
     finally:
         shutil.rmtree(work, ignore_errors=True)
+
+
+def order_peaks(result) -> dict[str, float]:
+    """Per tracked order and probe, from the unflagged estimates: the largest amplitude
+    (`peak_<order>_<probe>_um_0pk`, and the speed of the order's shaft there, `_rpm`) and
+    the median amplitude over the second half of the record (`level_..._um_0pk`: the
+    steady level of a dwell, after the start from standstill). NaN where nothing is
+    unflagged."""
+    import numpy as np
+
+    from rig_nodes.analysis.bode import bode_curves
+    out = {}
+    scale = 1.0 if result.unit == "um" else 1e6
+    times = result.times
+    late = times >= times[0] + 0.5 * (times[-1] - times[0]) if len(times) else times
+    for cv in bode_curves(result, orders=list(result.orders)):
+        good = cv.quality == 0
+        key = f"{cv.order.name}_{cv.channel}"
+        amp = np.abs(cv.amplitude) * scale
+        if good.any():
+            k = int(np.argmax(np.where(good, amp, -1.0)))
+            out[f"peak_{key}_um_0pk"], out[f"peak_{key}_rpm"] = float(amp[k]), \
+                float(cv.speed_rpm[k])
+        else:
+            out[f"peak_{key}_um_0pk"], out[f"peak_{key}_rpm"] = math.nan, math.nan
+        steady = good & late
+        out[f"level_{key}_um_0pk"] = float(np.median(amp[steady])) if steady.any() \
+            else math.nan
+    return out

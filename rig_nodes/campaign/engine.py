@@ -24,7 +24,7 @@ from rig_nodes import validation as v
 from rig_nodes.errors import RigError
 
 MAX_WORKERS = 256
-CONNECT_TIMEOUT_S = 30.0
+CONNECT_TIMEOUT_S = 10.0
 WORKER_WAIT_S = 60.0
 PROGRESS_INTERVAL_S = 1.0          # non-terminal stderr: at most one line a second
 
@@ -40,6 +40,7 @@ def make_tasks(campaign, out_dir, indices) -> list[dict]:
     """Plain-data tasks of the cases to run (what a worker needs, nothing more)."""
     base = campaign.base
     tasks = []
+    texts: dict[str, tuple[str, str]] = {}
     for case in campaign.cases:
         if case.index not in indices:
             continue
@@ -50,13 +51,29 @@ def make_tasks(campaign, out_dir, indices) -> list[dict]:
             "model": base.model, "lp_max_rpm": base.lp_max_rpm,
             "sweep_speeds": base.sweep_speeds,
             "schedule": case.schedule or base.schedule,
+            **(_schedule_text(case.schedule or base.schedule, texts)
+               if campaign.kind == "run" else {}),
             "duration_s": case.duration_s if case.duration_s is not None else base.duration_s,
             "faults": [dict(f) for f in (case.faults if case.faults is not None
                                          else base.faults)],
             "keep_bag": base.keep_bags, "orders": list(base.orders),
+            "operating_range_rpm": base.operating_range_rpm,
             "bag_dir": str((out_dir / "bags" / f"case_{case.index:05d}").resolve()),
         })
     return tasks
+
+
+def _schedule_text(schedule: str, cache: dict) -> dict:
+    """The schedule file's name and text: a worker on another machine has no such file."""
+    from pathlib import Path
+
+    from rig_nodes.schedule.loader import read_schedule_file, resolve_schedule_path
+    if schedule not in cache:
+        path = Path(schedule) if schedule.endswith((".yaml", ".yml")) or "/" in schedule \
+            else resolve_schedule_path(schedule)
+        cache[schedule] = (path.stem, read_schedule_file(path))
+    name, text = cache[schedule]
+    return {"schedule_name": name, "schedule_text": text}
 
 
 class Progress:
@@ -180,6 +197,9 @@ class Engine:
                        "bag": "", "worker": "", "wall_time_s": float("nan")}
                 row.update({f"param.{k}": x for k, x in task["values"].items()})
                 row.update({f"label.{k}": x for k, x in task["labels"].items()})
+                if task["kind"] == "run":
+                    from rig_nodes.campaign.faults import fault_columns
+                    row.update(fault_columns(task["faults"]))
             fut.release()
             on_row(row)
 

@@ -56,8 +56,8 @@ DEFAULT_ORDERS = ("1xLP", "1xHP", "2xLP", "2xHP")
 TOP_KEYS = ("name", "kind", "base", "design")
 TOP_OPTIONAL = ("description", "seed", "max_cases")
 BASE_KEYS = ("rotor", "model", "unbalance", "sweep", "schedule", "duration_s", "faults",
-             "keep_bags", "orders")
-RUN_ONLY = ("schedule", "duration_s", "faults", "keep_bags", "orders")
+             "keep_bags", "orders", "operating_range_rpm")
+RUN_ONLY = ("schedule", "duration_s", "faults", "keep_bags", "orders", "operating_range_rpm")
 MODEL_ONLY = ("sweep",)
 
 
@@ -101,6 +101,8 @@ class Base:
     faults: tuple[dict, ...] = ()
     keep_bags: bool = False
     orders: tuple[str, ...] = DEFAULT_ORDERS
+    # separation margins: {lp: (min, mcs), hp: ...} r/min; None: the schedule's dwell speeds
+    operating_range_rpm: dict | None = None
 
 
 @dataclass(frozen=True)
@@ -151,7 +153,8 @@ class Campaign:
 def case_seed(campaign_seed: int, index: int) -> int:
     """A seed of each case from the campaign seed and the case index (independent streams)."""
     seq = np.random.SeedSequence(entropy=campaign_seed, spawn_key=(index,))
-    return int(seq.generate_state(1, dtype=np.uint32)[0])
+    # 31 bits: the simulator's seed range (rig simulate --seed: 0..2**31-1)
+    return int(seq.generate_state(1, dtype=np.uint32)[0] >> 1)
 
 
 def _parameter_seed(campaign_seed: int, index: int) -> int:
@@ -261,9 +264,17 @@ def _base(raw: Any, kind: str, folder: Path) -> Base:
     if not isinstance(keep, bool):
         raise v.fail("base.keep_bags", keep, "must be true or false")
     orders = _orders(raw.get("orders", list(DEFAULT_ORDERS)))
+    ranges = None
+    if raw.get("operating_range_rpm") is not None:
+        from rig_nodes.analysis.operating_ranges import explicit_ranges
+        r = raw["operating_range_rpm"]
+        if not isinstance(r, dict):
+            raise v.fail("base.operating_range_rpm", r, "must be {lp: [MIN, MCS], hp: [MIN, "
+                                                        "MCS]} in r/min")
+        ranges = {k: list(x) for k, x in explicit_ranges(r).items()}
     return Base(rotor=str(rotor_path), rotor_raw=rotor_raw, model=model, lp_max_rpm=lp_max,
                 sweep_speeds=speeds, schedule=schedule, duration_s=duration, faults=faults,
-                keep_bags=keep, orders=orders)
+                keep_bags=keep, orders=orders, operating_range_rpm=ranges)
 
 
 def _unbalance_list(raw: Any) -> list:
@@ -564,8 +575,21 @@ def _explicit(raw: Any, base: Base, kind: str, max_cases: int, folder: Path):
 
 
 def _check_cases(campaign: Campaign) -> None:
-    """Every case's rotor config passes the config's validation (ranges, relations)."""
+    """Every case's rotor config passes the config's validation (ranges, relations), and
+    every fault can be built on the base model (point names, relations between its
+    parameters such as a rub's offset below its clearance)."""
     raw = campaign.base.rotor_raw
+    faults = {json.dumps(f, sort_keys=True): (c.index, f) for c in campaign.cases
+              for f in (c.faults if c.faults is not None else campaign.base.faults)}
+    if faults:
+        from rig_nodes.campaign.faults import fault_specs
+        from rig_nodes.faults.registry import KINDS
+        from rig_nodes.model.registry import build_model
+        system = build_model(campaign.base.model, P.rotor_config(raw, "base"))
+        for index, f in faults.values():
+            (spec,) = fault_specs([f])
+            where = f"design: case {index} ({campaign.cases[index].name}): fault {spec.kind}"
+            KINDS[spec.kind].build(system, spec.params, where)
     for case in campaign.cases:
         values = campaign.case_values(case)
         if not values:

@@ -43,8 +43,8 @@ def headline_metrics(kind: str, rows: list[dict]) -> list[str]:
     return crit
 
 
-def max_peak(row: dict, order: str) -> float:
-    vals = [x for k, x in row.items() if k.startswith(f"peak_{order}_")
+def max_peak(row: dict, order: str, what: str = "peak") -> float:
+    vals = [x for k, x in row.items() if k.startswith(f"{what}_{order}_")
             and k.endswith("_um_0pk") and isinstance(x, (int, float)) and math.isfinite(x)]
     return max(vals) if vals else math.nan
 
@@ -268,20 +268,24 @@ def _list_section(campaign, rows) -> list[str]:
     metrics = headline_metrics(campaign.kind, rows)[:4]
     orders = sorted({k.split("_")[1] for r in rows for k in r
                      if k.startswith("peak_") and k.endswith("_um_0pk")})
+    # run cases: the steady level (second half of the record: a dwell's), model cases: the
+    # peak of the steady-state response over the sweep
+    what = "level" if campaign.kind == "run" else "peak"
     head = ["case", "name"] + (["fault"] if campaign.kind == "run" else []) + \
         [k.removeprefix("label.") for k in labels] + metrics + \
-        [f"max {o} um 0-pk" for o in orders]
+        [f"{what} {o} um 0-pk" for o in orders]
     lines = ["## Labels and features", "",
              "One row per case: the labels (fault kind, the case's labels) and the features "
-             "a diagnosis would use (critical speeds, the largest peak of each order over the "
-             "probes).", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+             "a diagnosis would use (critical speeds; per order the largest amplitude over "
+             "the probes: for run cases its steady level over the second half of the record, "
+             "for model cases the peak of the steady-state response).", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows[:MAX_TABLE_ROWS]:
         cells = [str(r["case"]), str(r.get("name", ""))]
         if campaign.kind == "run":
             cells.append(str(r.get("fault_kind", "")))
         cells += [str(r.get(k, "")) for k in labels]
         cells += [_fmt(r.get(m)) for m in metrics]
-        cells += [_fmt(max_peak(r, o)) for o in orders]
+        cells += [_fmt(max_peak(r, o, what)) for o in orders]
         lines.append("| " + " | ".join(cells) + " |")
     lines.append("")
     if campaign.kind == "run":
