@@ -173,12 +173,16 @@ def order_peaks(result) -> dict[str, float]:
     """Per tracked order and probe, from the unflagged estimates: the largest amplitude
     (`peak_<order>_<probe>_um_0pk`, and the speed of the order's shaft there, `_rpm`) and
     the median amplitude over the second half of the record (`level_..._um_0pk`: the
-    steady level of a dwell, after the start from standstill). NaN where nothing is
-    unflagged."""
+    steady level of a dwell, after the start from standstill). The level keeps LOW_SNR
+    estimates: an order at the noise floor (no 2x on a healthy rotor) has a level of the
+    noise's size, not none, which is what a diagnosis compares against. NaN where nothing
+    is left."""
     import numpy as np
 
     from rig_nodes.analysis.bode import bode_curves
+    from rig_nodes.analysis.quality import Quality
     out = {}
+    edges = np.uint8(Quality.SETTLING | Quality.DROPPED_INPUT)
     scale = 1.0 if result.unit == "um" else 1e6
     times = result.times
     late = times >= times[0] + 0.5 * (times[-1] - times[0]) if len(times) else times
@@ -192,7 +196,7 @@ def order_peaks(result) -> dict[str, float]:
                 float(cv.speed_rpm[k])
         else:
             out[f"peak_{key}_um_0pk"], out[f"peak_{key}_rpm"] = math.nan, math.nan
-        steady = good & late
+        steady = ((cv.quality & edges) == 0) & late
         out[f"level_{key}_um_0pk"] = float(np.median(amp[steady])) if steady.any() \
             else math.nan
     return out

@@ -63,6 +63,7 @@ RUN_DEPENDENT = ("worker", "wall_time_s", "sim_wall_time_s", "bag")
 
 
 def results_only(rows) -> list[dict]:
-    """What a case computed (not where or how fast)."""
-    return [{k: (None if isinstance(x, float) and math.isnan(x) else x)
-             for k, x in r.items() if k not in RUN_DEPENDENT} for r in rows]
+    """What a case computed (not where or how fast); an empty value (NaN, null: a column
+    of another case) counts as absent."""
+    return [{k: x for k, x in r.items() if k not in RUN_DEPENDENT and x is not None
+             and not (isinstance(x, float) and math.isnan(x))} for r in rows]

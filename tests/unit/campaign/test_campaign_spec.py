@@ -184,3 +184,25 @@ def test_a_file_that_is_no_campaign(tmp_path):
         load_campaign(str(binary))
     with pytest.raises(RigError, match="shipped: .*b4_sensitivity"):
         load_campaign("no_such_campaign")
+
+
+def test_shipped_fault_dataset_labels_every_fault_kind_at_three_severities_and_speeds():
+    from rig_nodes.faults.registry import KINDS
+    c = load_campaign("fault_dataset")
+    assert c.kind == "run"
+    kinds = {}
+    for case in c.cases:
+        for f in case.faults or ():
+            kinds.setdefault(f["kind"], set()).add((case.labels["severity"],
+                                                    case.labels["speed_rpm"]))
+    assert set(kinds) == set(KINDS)          # a new fault kind needs its rows here too
+    assert all(len(pairs) == 9 for pairs in kinds.values())
+    healthy = [case for case in c.cases if not case.faults]
+    assert {case.labels["speed_rpm"] for case in healthy} == {"2500", "3500", "5000"}
+
+
+def test_shipped_monte_carlo_draws_stay_in_the_config_ranges():
+    c = load_campaign("unbalance_monte_carlo")
+    assert c.kind == "run" and c.design == "random" and len(c.cases) == 24
+    amounts = [case.values["LPT unbalance"] for case in c.cases]
+    assert min(amounts) > 0 and len(set(amounts)) == 24
