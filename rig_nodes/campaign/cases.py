@@ -56,10 +56,7 @@ def run_case(task: dict, base_raw: dict) -> dict:
             row.update(model_metrics(cfg, task))
         else:
             row.update(run_metrics(raw, task))
-    except Exception as exc:          # noqa: BLE001 - any failure of a case is its result
-        row["status"] = "failed"
-        row["error"] = _one_line(exc)
-    except BaseException as exc:      # a SystemExit from deep inside a library, say
+    except (Exception, SystemExit) as exc:   # noqa: BLE001 - any failure of a case is its row
         row["status"] = "failed"
         row["error"] = _one_line(exc)
     row["wall_time_s"] = time.perf_counter() - start

@@ -13,12 +13,13 @@ updated.
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, TextIO
+from typing import Any, Self, TextIO
 
 from rig_nodes import validation as v
 from rig_nodes.errors import RigError
@@ -104,7 +105,7 @@ class Progress:
         width = 24
         filled = int(width * (self.already + self.done) / max(self.already + self.total, 1))
         bar = "#" * filled + "-" * (width - filled)
-        eta = "?" if left != left else time.strftime("%H:%M:%S", time.gmtime(left))
+        eta = "?" if math.isnan(left) else time.strftime("%H:%M:%S", time.gmtime(left))
         text = (f"campaign {self.name}: [{bar}] {self.already + self.done}/"
                 f"{self.already + self.total} done, {self.failed} failed, {rate:.2f} cases/s, "
                 f"{eta} left")
@@ -134,7 +135,7 @@ class Engine:
         self.cluster: Any = None
         self.client: Any = None
 
-    def __enter__(self) -> "Engine":
+    def __enter__(self) -> Self:
         import logging
 
         from distributed import Client, LocalCluster
@@ -163,12 +164,12 @@ class Engine:
         return self
 
     def __exit__(self, *exc) -> None:
+        import contextlib
         for closer in (self.client, self.cluster):
             if closer is not None:
-                try:
+                # closing after an interrupt or a lost worker may fail: nothing left to do
+                with contextlib.suppress(Exception):
                     closer.close()
-                except Exception:   # noqa: BLE001 - closing after an interrupt or a lost worker
-                    pass
 
     def info(self) -> EngineInfo:
         n = len(self.client.scheduler_info(n_workers=-1).get("workers", {}))

@@ -53,6 +53,10 @@ def run_campaign(campaign: Campaign, *, out_dir: Path | None = None, workers: in
     out = Path(out_dir) if out_dir is not None else default_out_dir(campaign)
     store = CampaignStore(out)
     done = store.prepare(campaign, resume)
+    if store.discarded:
+        import sys
+        print(f"rig campaign: starting over in {out}: {store.discarded} cases of an earlier "
+              "run dropped (--resume keeps them)", file=progress_stream or sys.stderr)
     todo = {c.index for c in campaign.cases} - set(done)
     rows = list(done.values())
     tasks = make_tasks(campaign, out, todo)

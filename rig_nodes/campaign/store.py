@@ -9,7 +9,9 @@
 
 `--resume` reads the journal back: succeeded cases of the same campaign
 (matching case fingerprints) are skipped; failed ones run again. A last line
-cut by a kill is ignored.
+cut by a kill is ignored. Without --resume the same campaign starts over in its
+folder (the runner says how many finished cases that drops); a folder of another
+campaign, or with other files, is refused.
 """
 
 from __future__ import annotations
@@ -48,6 +50,7 @@ def _jsonable(x: Any) -> Any:
 class CampaignStore:
     def __init__(self, folder: str | Path):
         self.folder = Path(folder)
+        self.discarded = 0          # finished cases of an earlier run dropped (no --resume)
 
     @property
     def journal_path(self) -> Path:
@@ -63,22 +66,32 @@ class CampaignStore:
         if f.exists() and not f.is_dir():
             raise v.fail("--out", str(f), "exists and is not a folder")
         manifest = f / MANIFEST
+        self.discarded = 0
         if manifest.exists():
             try:
                 old = json.loads(manifest.read_text())
             except (OSError, ValueError):
                 raise v.fail("--out", str(f), f"its {MANIFEST} is not readable JSON; give "
                                               "another folder") from None
-            if not resume:
-                raise v.fail("--out", str(f), f"holds results of campaign "
-                                              f"{old.get('name')!r} already; use --resume to "
-                                              "go on with them or another --out")
-            if old.get("fingerprint") != campaign.fingerprint:
+            if old.get("name") != campaign.name:
+                raise v.fail("--out", str(f), f"holds the results of campaign "
+                                              f"{old.get('name')!r}, not {campaign.name!r}; "
+                                              "give another --out")
+            if resume and old.get("fingerprint") != campaign.fingerprint:
                 raise v.fail("--resume", str(f), f"holds campaign {old.get('name')!r} with "
                                                  f"other settings (fingerprint "
                                                  f"{old.get('fingerprint')} here, "
                                                  f"{campaign.fingerprint} in "
                                                  f"{campaign.source}); give another --out")
+            if not resume:
+                # the same campaign again, from the start (as rig analyze rewrites its
+                # report); what is thrown away is said on stderr by the runner
+                self.discarded = len(self.read_journal())
+                for name in (JOURNAL, DATASET):
+                    (f / name).unlink(missing_ok=True)
+        elif f.is_dir() and any(f.iterdir()) and not resume:
+            raise v.fail("--out", str(f), "is a folder with other files (no campaign.json); "
+                                          "give an empty or new folder")
         try:
             f.mkdir(parents=True, exist_ok=True)
             manifest.write_text(json.dumps(campaign.to_dict(), indent=1) + "\n")

@@ -75,8 +75,8 @@ def write_summary(campaign, rows: list[dict], out: Path, result=None) -> dict[st
     lines = [f"# Campaign {campaign.name}", ""]
     if campaign.description:
         lines += [campaign.description, ""]
-    lines += [f"- kind: {campaign.kind} cases, model {campaign.base.model}, design "
-              f"{campaign.design}, campaign seed {campaign.seed}",
+    lines += [(f"- kind: {campaign.kind} cases, model {campaign.base.model}, design "
+               f"{campaign.design}, campaign seed {campaign.seed}"),
               f"- rotor config: {campaign.base.rotor}"]
     if campaign.kind == "run":
         lines.append(f"- schedule: {campaign.base.schedule}")
@@ -189,8 +189,8 @@ def _moves(campaign, rows, param, pcol, metrics, base) -> list[str]:
     x = _col(rows, pcol)
     xs = np.log(x) if param.scale == "log" else x
     xb = math.log(base) if param.scale == "log" else base
-    lines = [f"How the critical speeds move with {param.name} (base config: {base:.4g} "
-             f"{param.unit}):", ""]
+    lines = [(f"How the critical speeds move with {param.name} (base config: {base:.4g} "
+              f"{param.unit}):"), ""]
     for k, metric in enumerate(metrics):
         y = _col(rows, metric)
         good = np.isfinite(y)
@@ -275,10 +275,10 @@ def _list_section(campaign, rows) -> list[str]:
         [k.removeprefix("label.") for k in labels] + metrics + \
         [f"{what} {o} um 0-pk" for o in orders]
     lines = ["## Labels and features", "",
-             "One row per case: the labels (fault kind, the case's labels) and the features "
+             ("One row per case: the labels (fault kind, the case's labels) and the features "
              "a diagnosis would use (critical speeds; per order the largest amplitude over "
              "the probes: for run cases its steady level over the second half of the record, "
-             "for model cases the peak of the steady-state response).", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+             "for model cases the peak of the steady-state response)."), "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows[:MAX_TABLE_ROWS]:
         cells = [str(r["case"]), str(r.get("name", ""))]
         if campaign.kind == "run":

@@ -190,6 +190,25 @@ def check_analyze(result: Result) -> None:
     assert (out / "summary.json").is_file()
 
 
+def check_campaign(result: Result) -> None:
+    out = REPORTS_DIR / "campaigns" / "b4_sensitivity"
+    if "--json" in result.argv:
+        data = json.loads(result.stdout)
+        assert data["cases"] == data["succeeded"] == 21 and data["engine"] == "dask"
+    else:
+        assert "21 cases, 21 succeeded" in result.stdout
+    assert (out / "dataset.parquet").is_file()
+    assert "Table 1: 3528 r/min" in (out / "summary.md").read_text()
+
+
+def check_compare(result: Result) -> None:
+    if "--json" in result.argv:
+        assert json.loads(result.stdout)["critical_speeds"]
+    else:
+        assert "critical speeds" in result.stdout
+    assert (REPORTS_DIR / "compare" / "bode_1xLP.png").is_file()
+
+
 def check_view(result: Result) -> None:
     rrd = result.cwd / "run.rrd" if "-o" in result.argv else result.bag / f"{BAG_NAME}.rrd"
     assert rrd.is_file() and rrd.stat().st_size > 0
@@ -261,6 +280,9 @@ COMMANDS: dict[str, How] = {
     "rig view BAG [-o run.rrd] [--spawn]": How(
         Kind.RUNS, omit=("--spawn",), why="--spawn opens the Rerun viewer: not headless",
         check=check_view),
+    # Campaigns (they write reports/campaigns/b4_sensitivity and reports/compare)
+    "rig campaign b4_sensitivity [--workers 2] [--json]": How(Kind.RUNS, check=check_campaign),
+    "rig compare BAG BAG [--probe D2_x] [--json]": How(Kind.RUNS, check=check_compare),
 }
 #: Lines of the README's shell blocks that are not rig/ros2 commands, and where they are run.
 OTHER_LINES = {"bash setup.sh": "run by ./rig when needed; tests/unit/test_setup_files.py "
@@ -455,6 +477,10 @@ def test_not_run_here(form: Form):
 def test_runs_standalone(form: Form, request, spawn, work, bag, repo_outputs):
     if form.argv[1] == "analyze" and "--output" not in form.argv:
         repo_outputs.append(REPORTS_DIR / BAG_NAME)
+    if form.argv[1] == "campaign":
+        repo_outputs.append(REPORTS_DIR / "campaigns" / "b4_sensitivity")
+    if form.argv[1] == "compare":
+        repo_outputs.append(REPORTS_DIR / "compare")
     child = spawn(argv_of(form, bag, work), cwd=work, name=form.argv[1])
     if form.kind is Kind.RUNS_UNTIL_CTRL_C:        # rig replay ... --loop
         from rclpy.qos import qos_profile_sensor_data

@@ -45,7 +45,7 @@ def write(tmp_path, data, name="campaign.yaml") -> Path:
 
 def rig_campaign(cwd, *argv, timeout=600):
     return subprocess.run([RIG, "campaign", *map(str, argv)], cwd=cwd, capture_output=True,
-                          text=True, timeout=timeout)
+                          text=True, timeout=timeout, check=False)
 
 
 def result_json(proc) -> dict:

@@ -10,7 +10,14 @@ import time
 from pathlib import Path
 
 import pytest
-from campaign_files import b4_grid, read_rows, result_json, results_only, rig_campaign, write
+from campaign_files import (
+    b4_grid,
+    read_rows,
+    result_json,
+    results_only,
+    rig_campaign,
+    write,
+)
 
 from rig_nodes.campaign.cases import run_case
 from rig_nodes.campaign.engine import make_tasks
@@ -61,8 +68,8 @@ def cluster(tmp_path):
     info = tmp_path / "scheduler.json"
     env = dict(os.environ)
     procs = []
-    common = dict(cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                  text=True)
+    common = {"cwd": tmp_path, "env": env, "stdout": subprocess.PIPE,
+              "stderr": subprocess.STDOUT, "text": True}
     try:
         procs.append(subprocess.Popen([DASK, "scheduler", "--host", "127.0.0.1", "--port", "0",
                                        "--no-dashboard", "--scheduler-file", str(info)],

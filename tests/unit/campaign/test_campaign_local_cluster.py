@@ -7,8 +7,15 @@ import math
 
 import numpy as np
 import pytest
-from campaign_files import (B4, b4_cases, read_rows, result_json, results_only, rig_campaign,
-                            write)
+from campaign_files import (
+    B4,
+    b4_cases,
+    read_rows,
+    result_json,
+    results_only,
+    rig_campaign,
+    write,
+)
 
 from rig_nodes.model import RAD_S_PER_RPM, campbell, load_rotor_config
 from rig_nodes.model.config import write_with_values
@@ -86,11 +93,18 @@ def test_one_worker_gives_the_same_dataset_as_two(two_workers):
     assert results_only(read_rows(tmp / "one")) == results_only(read_rows(tmp / "out"))
 
 
-def test_an_existing_output_folder_needs_resume(two_workers):
+def test_an_output_folder_of_another_campaign_or_other_files_is_refused(two_workers,
+                                                                       tmp_path):
     tmp, _ = two_workers
-    proc = rig_campaign(tmp, tmp / "campaign.yaml", "--out", tmp / "out")
-    assert proc.returncode == 2
-    assert proc.stderr.count("\n") == 1 and "--resume" in proc.stderr
+    other = write(tmp_path, {**b4_cases(failing=False), "name": "other"})
+    proc = rig_campaign(tmp_path, other, "--out", tmp / "out")
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
+    assert "holds the results of campaign 'b4_small', not 'other'" in proc.stderr
+    (tmp_path / "busy").mkdir()
+    (tmp_path / "busy" / "notes.txt").write_text("mine")
+    proc = rig_campaign(tmp_path, other, "--out", tmp_path / "busy")
+    assert proc.returncode == 2 and "other files" in proc.stderr
+    assert (tmp_path / "busy" / "notes.txt").read_text() == "mine"
 
 
 @pytest.mark.parametrize("argv, words", [

@@ -7,7 +7,15 @@ import signal
 import subprocess
 import time
 
-from campaign_files import RIG, b4_grid, read_rows, result_json, results_only, rig_campaign, write
+from campaign_files import (
+    RIG,
+    b4_grid,
+    read_rows,
+    result_json,
+    results_only,
+    rig_campaign,
+    write,
+)
 
 from rig_nodes.campaign.cases import run_case
 from rig_nodes.campaign.engine import make_tasks
@@ -79,6 +87,11 @@ def test_resume_runs_only_what_is_missing_and_refuses_another_campaign(tmp_path)
                                     "--workers", 1))
     assert data["resumed"] == 1 and data["succeeded"] == 2
     assert len(read_rows(out)) == 2
+    # without --resume the same campaign starts over, and says what it drops
+    again = rig_campaign(tmp_path, path, "--out", out, "--json", "--workers", 1)
+    assert result_json(again)["resumed"] == 0
+    assert "starting over" in again.stderr and "2 cases of an earlier run dropped" in \
+        again.stderr
     proc = rig_campaign(tmp_path, write(tmp_path, b4_grid(3), "b.yaml"), "--out", out,
                         "--resume")
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr

@@ -4,19 +4,32 @@ misaligned coupling shows its 2x, the rows carry the fault labels, kept bags go 
 compare`, and a case gives the same row on a worker as in this process."""
 
 import json
+import math
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
-from campaign_files import RIG, read_rows, result_json, results_only, rig_campaign, write
+from campaign_files import (
+    RIG,
+    read_rows,
+    result_json,
+    results_only,
+    rig_campaign,
+    write,
+)
 
 from rig_nodes.campaign.cases import run_case
 from rig_nodes.campaign.engine import make_tasks
 from rig_nodes.campaign.spec import load_campaign
 from rig_nodes.campaign.store import _jsonable
-from rig_nodes.model import (RAD_S_PER_RPM, build_lumped, default_unbalances, load_rotor_config,
-                             unbalance_response)
+from rig_nodes.model import (
+    RAD_S_PER_RPM,
+    build_lumped,
+    default_unbalances,
+    load_rotor_config,
+    unbalance_response,
+)
 
 RAMP = """description: LP 3000 -> 4000 r/min at 100 r/min/s through the first critical
 lp:
@@ -59,7 +72,7 @@ def campaign_run(tmp_path_factory):
 
 def level(row, order):
     return max(x for k, x in row.items() if k.startswith(f"level_{order}_")
-               and k.endswith("_um_0pk") and x == x)
+               and k.endswith("_um_0pk") and not math.isnan(x))
 
 
 def test_every_run_case_succeeds_with_its_labels(campaign_run):
@@ -122,7 +135,7 @@ def test_compare_overlays_kept_bags_of_campaign_cases(campaign_run):
     out = tmp / "compare"
     proc = subprocess.run([RIG, "compare", f"{tmp / 'out'}#0", f"{tmp / 'out'}#1",
                            "--probe", "D2_x", "--out", str(out), "--json"], cwd=tmp,
-                          capture_output=True, text=True, timeout=600)
+                          capture_output=True, text=True, timeout=600, check=False)
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
     lp = {c["input"]: c["rpm"] for c in data["critical_speeds"] if c["order"] == "1xLP"}

@@ -7,7 +7,12 @@ import numpy as np
 import pytest
 
 from rig_nodes.campaign import params as P
-from rig_nodes.campaign.spec import (MAX_CASES, campaign_from_dict, case_seed, load_campaign)
+from rig_nodes.campaign.spec import (
+    MAX_CASES,
+    campaign_from_dict,
+    case_seed,
+    load_campaign,
+)
 from rig_nodes.errors import RigError
 from rig_nodes.model.config import load_rotor_config
 
