@@ -7,8 +7,10 @@ Printed last (one `name: value` a line):
   (config/schedules/runup.yaml, 61 s of sim time each: rig simulate + the offline analyzer);
 - campaign_scaling_2workers: run cases/s on 2 workers over 1 (goal >= 1.8; it needs two
   free cores), and campaign_scaling_2workers_model for the model cases;
-- campaign_engine_overhead_per_case_ms: the time Dask adds to a model case (per case on 1
-  worker minus per case in this process, same cases).
+- campaign_engine_overhead_per_case_ms: what the engine adds to each case, whatever the
+  case: a Dask round trip of an empty task on 1 worker (map, as_completed, result) plus
+  the journal line fsync'ed per finished case (store.py); also printed: model cases per
+  case on 1 worker minus in this process (the same cases; noisy on a shared machine).
 
 Each cluster is started and warmed (imports, numba compilation) on every worker before
 timing; the time is the client's from submitting the cases to the last row back.
@@ -42,6 +44,32 @@ def run_campaign(n):
         "name": "bench_run", "kind": "run", "seed": 1, "base": {"schedule": "runup"},
         "design": {"random": {"cases": n, "parameters": [
             {"path": "unbalance[0].amount", "lognormal": {"median": 1e-4, "sigma": 0.3}}]}}})
+
+
+def _noop(i):
+    return i
+
+
+def engine_overhead_s(engine, n=400):
+    """Per case: a Dask round trip of an empty task, and one journal line on disk."""
+    import tempfile
+
+    from distributed import as_completed
+
+    from rig_nodes.campaign.store import CampaignStore
+    engine.client.gather(engine.client.map(_noop, range(20), pure=False))   # warm
+    t0 = time.perf_counter()
+    for fut in as_completed(engine.client.map(_noop, range(n), pure=False)):
+        fut.result()
+    dask_s = (time.perf_counter() - t0) / n
+    row = {"case": 0, "name": "x", "status": "succeeded", **{f"m{i}": 1.0 for i in range(80)}}
+    with tempfile.TemporaryDirectory() as tmp:
+        store = CampaignStore(tmp)
+        t0 = time.perf_counter()
+        for _ in range(n):
+            store.append("0123", row)
+        journal_s = (time.perf_counter() - t0) / n
+    return dask_s, journal_s
 
 
 def _warm(task, base):
@@ -85,14 +113,18 @@ def main():
     results = {}
     for workers in (1, 2):
         with Engine(workers) as engine:
+            if workers == 1:
+                dask_s, journal_s = engine_overhead_s(engine)
             results[("model", workers)] = len(m_tasks) / timed(engine, mc, m_tasks, m_tasks)
             tasks = r_tasks[:workers * args.run_cases]
             results[("run", workers)] = len(tasks) / timed(engine, rc, tasks, [warm_run])
         print(f"{workers} worker(s): {results[('model', workers)]:.2f} model cases/s, "
               f"{results[('run', workers)]:.3f} run cases/s", flush=True)
-    overhead = 1.0 / results[("model", 1)] - inprocess
-    print(f"model case in this process: {inprocess * 1e3:.1f} ms; the machine is shared: "
-          "scaling needs two idle cores")
+    print(f"model case in this process: {inprocess * 1e3:.1f} ms, through Dask on 1 worker: "
+          f"{1e3 / results[('model', 1)]:.1f} ms; engine: Dask round trip "
+          f"{dask_s * 1e3:.2f} ms + journal line {journal_s * 1e3:.2f} ms per case")
+    print("the machine is shared: scaling needs two idle cores")
+    overhead = dask_s + journal_s
     print_figures({
         "campaign_model_cases_per_s_2workers": results[("model", 2)],
         "campaign_run_cases_per_s_2workers": results[("run", 2)],

@@ -183,7 +183,9 @@ class Engine:
         from rig_nodes.campaign.cases import run_case
         if not tasks:
             return
-        base = self.client.scatter(base_raw, broadcast=True)
+        # hash=False: a key of its own, so a later run of the same mapping never meets this
+        # one being released (a shared key lost under it: "lost dependencies")
+        base = self.client.scatter(base_raw, broadcast=True, hash=False)
         futures = self.client.map(run_case, tasks, base_raw=base, pure=False,
                                   key=[f"case-{t['index']}-{os.getpid()}-{time.time_ns()}"
                                        for t in tasks])

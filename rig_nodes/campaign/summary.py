@@ -203,7 +203,9 @@ def _moves(campaign, rows, param, pcol, metrics, base) -> list[str]:
                 f"{hi:.0f} r/min at {x[good][-1]:.3g} {param.unit} "
                 f"({100 * (hi - lo) / lo:+.1f} %)")
         if math.isfinite(at_base):
-            text += f"; {at_base:.0f} r/min at the base value (interpolated)"
+            text += (f"; {at_base:.0f} r/min at the base value (interpolated; the ends are "
+                     f"{100 * (lo / at_base - 1):+.1f} % and {100 * (hi / at_base - 1):+.1f} % "
+                     "from it)")
             if (_is_default_rotor(campaign) and campaign.kind == "model"
                     and metric.startswith("crit_1xLP_") and k < len(TABLE1_RPM)):
                 text += f", Table 1: {TABLE1_RPM[k]:.0f} r/min"
