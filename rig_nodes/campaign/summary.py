@@ -216,7 +216,9 @@ def _moves(campaign, rows, param, pcol, metrics, base) -> list[str]:
 
 def _sampling_section(campaign, rows, out: Path, files) -> list[str]:
     import matplotlib.pyplot as plt
-    metrics = headline_metrics(campaign.kind, rows)[:4]
+    # the metrics most cases have (a crossing that leaves the sweep in some draws is noise)
+    metrics = [m for m in headline_metrics(campaign.kind, rows)
+               if np.isfinite(_col(rows, m)).sum() >= max(2, len(rows) / 2)][:4]
     peaks = []
     for order in ("1xLP", "1xHP"):
         key = f"max peak {order} (um 0-pk)"
