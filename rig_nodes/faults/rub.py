@@ -10,7 +10,7 @@ displacement from the casing centre and r = |e|, contact when r > δ:
 (penalty contact of stiffness k_c and Coulomb friction μ; the friction is
 taken against the spin: the surface speed Ω R of a rotor spinning from +y to
 +z exceeds the whirl speed at the contact, so the sliding direction is +t.)
-The contact is integrated with sub-steps (sqrt(k_c/m) Δt/substeps <= 0.2,
+The contact is integrated with sub-steps (sqrt(k_c/m) Δt/substeps <= 0.02,
 m the effective mass at the point).
 A casing offset from the rotor centre gives a partial rub (contact over part
 of each revolution); with no offset and a whirl larger than the clearance
@@ -42,10 +42,11 @@ from rig_nodes.faults.spec import Param
 CODE = 3
 PARAMS = (
     Param("at", "", "D2", "disc or probe plane (probe:D2) that touches the casing"),
-    Param("clearance_um", "um", 100.0, "radial clearance δ to the casing", 1.0, 10000.0),
+    Param("clearance_um", "um", 30.0, "radial clearance δ to the casing", 1.0, 10000.0),
     Param("stiffness_n_per_m", "N/m", 2.0e6, "contact stiffness k_c", 1.0e3, 1.0e9),
     Param("friction", "1", 0.1, "Coulomb friction coefficient μ", 0.0, 1.0),
-    Param("offset_um", "um", 0.0, "casing centre offset from the bearing line (partial rub)",
+    Param("offset_um", "um", 25.0, "casing centre offset from the bearing line (partial rub; "
+          "0: concentric, full annular rub once the whirl exceeds the clearance)",
           0.0, 10000.0),
     Param("offset_angle_deg", "deg", 0.0, "direction of the casing offset, from +y", -360.0,
           360.0),
@@ -84,7 +85,7 @@ KIND = register(FaultKind(
     name="rub", code=CODE,
     summary="disc or probe plane against the casing: clearance, contact stiffness, friction "
             "(partial and full annular rub)",
-    params=PARAMS, build=build,
+    params=PARAMS, build=build, force=force,
     source="Muszynska (1989) Shock Vib. Digest 21(3); Beatty (1985) J. Vib. Acoust. 107; "
            "Choy & Padovan (1987) J. Sound Vib. 113(3)",
     signature="super-harmonics 2x, 3x; 1/2x near twice a critical speed (partial rub); "

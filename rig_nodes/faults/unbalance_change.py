@@ -55,13 +55,14 @@ def build(system, params: dict, where: str) -> FaultForce:
     rotor = system.discs[name].rotor if name in system.discs else "LP"
     return FaultForce(rows, np.array([0.0 if rotor == "LP" else 1.0,
                                       params["amount_g_mm"] * 1e-6,
-                                      math.radians(params["phase_deg"])]))
+                                      math.radians(params["phase_deg"])]),
+                      uses_displacement=False)
 
 
 KIND = register(FaultKind(
     name="unbalance_change", code=CODE,
     summary="step change of unbalance on a disc at start_s (blade loss), with its transient",
-    params=PARAMS, build=build,
+    params=PARAMS, build=build, force=force,
     source="sudden unbalance (blade loss), e.g. Sinha (2004) J. Sound Vib. 273; API 684",
     signature="1x amplitude/phase step of the disc's shaft order at start_s; transient at "
               "the natural frequencies"))
