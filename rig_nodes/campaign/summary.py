@@ -109,6 +109,8 @@ def write_summary(campaign, rows: list[dict], out: Path, result=None) -> dict[st
 
 
 def _fmt(x: Any) -> str:
+    if x is None:                  # an empty value (NaN in the journal is null)
+        return "-"
     if isinstance(x, float):
         return "-" if not math.isfinite(x) else f"{x:.4g}"
     return str(x)
