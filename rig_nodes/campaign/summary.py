@@ -61,8 +61,10 @@ def _col(rows: list[dict], key: str) -> np.ndarray:
 def _label(metric: str) -> str:
     parts = metric.split("_")
     if parts[0] in ("crit", "measured") and len(parts) >= 4:
-        what = "critical speed" if parts[0] == "crit" else "measured critical speed"
-        return f"{what} {parts[2]} of {parts[1]} (LP r/min)"
+        if parts[0] == "crit":      # Campbell crossings: read on the sweep's LP speed
+            return f"critical speed {parts[2]} of {parts[1]} (LP r/min)"
+        # measured: in r/min of the order's shaft (bag_analysis.py)
+        return f"measured critical speed {parts[2]} of {parts[1]} ({parts[1][2:]} r/min)"
     return metric
 
 
@@ -151,7 +153,7 @@ def _grid_section(campaign, rows, out: Path, files) -> list[str]:
         if _is_default_rotor(campaign) and campaign.kind == "model":
             ax.plot([base] * 2, TABLE1_RPM, "k*", ms=10, label="paper Table 1 (3528, 4524)")
     ax.set_xlabel(f"{first.name} ({first.unit})")
-    ax.set_ylabel("LP speed, r/min")
+    ax.set_ylabel("speed, r/min (shaft: see legend)")
     ax.set_title(f"{campaign.name}: critical speeds")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
