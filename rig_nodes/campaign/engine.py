@@ -157,9 +157,18 @@ class Engine:
                                                             f"{WORKER_WAIT_S:g} s; start "
                                                             "`dask worker ADDRESS`") from None
         else:
-            self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
-                                        processes=True, dashboard_address=None,
-                                        silence_logs=logging.ERROR)
+            # The worker processes start with SIGINT ignored (a Python child keeps an
+            # ignored SIGINT): a Ctrl-C reaches the whole process group, and the workers'
+            # own KeyboardInterrupt tracebacks would bury the one line of rig campaign,
+            # which closes them itself.
+            import signal
+            previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+            try:
+                self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
+                                            processes=True, dashboard_address=None,
+                                            silence_logs=logging.ERROR)
+            finally:
+                signal.signal(signal.SIGINT, previous)
             self.client = Client(self.cluster)
         return self
 

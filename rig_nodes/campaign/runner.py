@@ -79,6 +79,10 @@ def run_campaign(campaign: Campaign, *, out_dir: Path | None = None, workers: in
         result.interrupted = True
     finally:
         result.wall_time_s = time.perf_counter() - start
+        # The journal is the record: a Ctrl-C between a case's journal line and its entry
+        # in `rows` must not leave the dataset a case short of what --resume will keep.
+        rows[:] = list(store.rows(campaign).values())
+        result.rows = rows
         if rows:
             result.files["dataset"] = store.write_dataset(rows)
             if summary:

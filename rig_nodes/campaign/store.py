@@ -118,15 +118,20 @@ class CampaignStore:
                 entries.append(e)
         return entries
 
-    def finished(self, campaign) -> dict[int, dict]:
-        """Succeeded rows of this campaign's cases (the last entry per case wins)."""
+    def rows(self, campaign) -> dict[int, dict]:
+        """Every finished row of this campaign's cases in the journal (the last entry per
+        case wins): what the dataset holds."""
         wanted = {c.index: campaign.case_fingerprint(c) for c in campaign.cases}
         rows: dict[int, dict] = {}
         for e in self.read_journal():
             i = e["row"].get("case")
             if wanted.get(i) == e.get("fingerprint"):
                 rows[i] = e["row"]
-        return {i: r for i, r in rows.items() if r.get("status") == "succeeded"}
+        return rows
+
+    def finished(self, campaign) -> dict[int, dict]:
+        """Succeeded rows of this campaign's cases: what --resume keeps."""
+        return {i: r for i, r in self.rows(campaign).items() if r.get("status") == "succeeded"}
 
     def append(self, fingerprint: str, row: dict) -> dict:
         """One finished case, on disk before the next one is taken; returns the row as the

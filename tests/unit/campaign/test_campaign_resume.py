@@ -96,3 +96,30 @@ def test_resume_runs_only_what_is_missing_and_refuses_another_campaign(tmp_path)
                         "--resume")
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
     assert "other settings" in proc.stderr and "another --out" in proc.stderr
+
+
+def test_ctrl_c_stops_cleanly_with_the_finished_cases_written(tmp_path):
+    """SIGINT to the process group (what a terminal's Ctrl-C sends): exit 130, one line, no
+    worker's traceback, the dataset of the cases finished so far."""
+    path = write(tmp_path, b4_grid(CASES, sweep_speeds=400))
+    out = tmp_path / "out"
+    proc = subprocess.Popen([RIG, "campaign", str(path), "--workers", "2", "--out", str(out)],
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+    try:
+        end = time.monotonic() + 300
+        while len(journal_rows(out / JOURNAL)) < 2:
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < end, "no case finished in 300 s"
+            time.sleep(0.05)             # poll interval
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
+    assert "interrupted; finished cases are in" in err and "--resume" in err
+    done = journal_rows(out / JOURNAL)
+    assert [r["case"] for r in read_rows(out)] == sorted(r["case"] for r in done)
