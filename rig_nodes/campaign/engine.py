@@ -164,9 +164,11 @@ class Engine:
             import signal
             previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
             try:
+                # Worker logs at CRITICAL only: a worker that loses the scheduler while the
+                # cluster closes (Ctrl-C) logs tracebacks; a case's own failure is its row.
                 self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
                                             processes=True, dashboard_address=None,
-                                            silence_logs=logging.ERROR)
+                                            silence_logs=logging.CRITICAL)
             finally:
                 signal.signal(signal.SIGINT, previous)
             self.client = Client(self.cluster)

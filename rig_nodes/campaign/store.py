@@ -139,8 +139,14 @@ class CampaignStore:
         the same as a fresh one's."""
         row = _jsonable(row)
         line = json.dumps({"fingerprint": fingerprint, "row": row}) + "\n"
-        with open(self.journal_path, "a") as fh:
-            fh.write(line)
+        with open(self.journal_path, "a+b") as fh:
+            # after a kill mid-write the file ends inside a line: start a new one, or this
+            # row would be glued to the cut one and lost with it
+            if fh.tell() > 0:
+                fh.seek(-1, os.SEEK_END)
+                if fh.read(1) != b"\n":
+                    line = "\n" + line
+            fh.write(line.encode())
             fh.flush()
             os.fsync(fh.fileno())
         return row
