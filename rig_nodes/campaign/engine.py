@@ -134,6 +134,7 @@ class Engine:
         self.workers, self.scheduler = workers, scheduler
         self.cluster: Any = None
         self.client: Any = None
+        self._scattered: dict[int, tuple[dict, Any]] = {}
 
     def __enter__(self) -> Self:
         import logging
@@ -194,9 +195,14 @@ class Engine:
         from rig_nodes.campaign.cases import run_case
         if not tasks:
             return
-        # hash=False: a key of its own, so a later run of the same mapping never meets this
-        # one being released (a shared key lost under it: "lost dependencies")
-        base = self.client.scatter(base_raw, broadcast=True, hash=False)
+        # Scattered once per engine and held until it closes: a second run on the same
+        # client whose base had been released at the end of the first one saw its tasks
+        # cancelled ("lost dependencies").
+        held = self._scattered.get(id(base_raw))
+        if held is None or held[0] is not base_raw:
+            held = (base_raw, self.client.scatter(base_raw, broadcast=True))
+            self._scattered[id(base_raw)] = held
+        base = held[1]
         futures = self.client.map(run_case, tasks, base_raw=base, pure=False,
                                   key=[f"case-{t['index']}-{os.getpid()}-{time.time_ns()}"
                                        for t in tasks])
@@ -214,7 +220,7 @@ class Engine:
                 if task["kind"] == "run":
                     from rig_nodes.campaign.faults import fault_columns
                     row.update(fault_columns(task["faults"]))
-            fut.release()
+            del fut
             on_row(row)
 
 
