@@ -13,6 +13,8 @@
 #   rub                    D2 against a casing of 100 um clearance offset by 90 / 97 / 99.5 um
 #                          (gap 10 / 3 / 0.5 um on one side: a partial rub)
 #   support_looseness      B1 with a gap of 20 / 50 / 150 um
+#   intershaft_bearing     B4 as a ball bearing with a radial clearance of 5 / 20 / 50 um
+#   crack                  a breathing crack in the coupling, depth a/D 0.1 / 0.25 / 0.4
 #
 #   ./rig campaign config/campaigns/fault_dataset.yaml --workers 2
 name: fault_dataset
@@ -21,7 +23,7 @@ kind: run
 seed: 14
 base:
   schedule: schedules/dwell_3500.yaml   # each case names its own dwell
-  orders: [1xLP, 1xHP, 2xLP, 2xHP, 3xLP]
+  orders: [0.5xLP, 1xLP, 1xHP, 2xLP, 2xHP, 3xLP]   # 0.5xLP: rub and looseness sub-harmonics
   keep_bags: false
 design:
   cases:
@@ -64,3 +66,21 @@ design:
     - {name: support_looseness high at 2500, schedule: schedules/dwell_2500.yaml, faults: [{kind: support_looseness, support: B1, gap_um: 150.0}], labels: {severity: high, speed_rpm: 2500}}
     - {name: support_looseness high at 3500, schedule: schedules/dwell_3500.yaml, faults: [{kind: support_looseness, support: B1, gap_um: 150.0}], labels: {severity: high, speed_rpm: 3500}}
     - {name: support_looseness high at 5000, schedule: schedules/dwell_5000.yaml, faults: [{kind: support_looseness, support: B1, gap_um: 150.0}], labels: {severity: high, speed_rpm: 5000}}
+    - {name: intershaft_bearing low at 2500, schedule: schedules/dwell_2500.yaml, faults: [{kind: intershaft_bearing, clearance_um: 5.0}], labels: {severity: low, speed_rpm: 2500}}
+    - {name: intershaft_bearing low at 3500, schedule: schedules/dwell_3500.yaml, faults: [{kind: intershaft_bearing, clearance_um: 5.0}], labels: {severity: low, speed_rpm: 3500}}
+    - {name: intershaft_bearing low at 5000, schedule: schedules/dwell_5000.yaml, faults: [{kind: intershaft_bearing, clearance_um: 5.0}], labels: {severity: low, speed_rpm: 5000}}
+    - {name: intershaft_bearing medium at 2500, schedule: schedules/dwell_2500.yaml, faults: [{kind: intershaft_bearing, clearance_um: 20.0}], labels: {severity: medium, speed_rpm: 2500}}
+    - {name: intershaft_bearing medium at 3500, schedule: schedules/dwell_3500.yaml, faults: [{kind: intershaft_bearing, clearance_um: 20.0}], labels: {severity: medium, speed_rpm: 3500}}
+    - {name: intershaft_bearing medium at 5000, schedule: schedules/dwell_5000.yaml, faults: [{kind: intershaft_bearing, clearance_um: 20.0}], labels: {severity: medium, speed_rpm: 5000}}
+    - {name: intershaft_bearing high at 2500, schedule: schedules/dwell_2500.yaml, faults: [{kind: intershaft_bearing, clearance_um: 50.0}], labels: {severity: high, speed_rpm: 2500}}
+    - {name: intershaft_bearing high at 3500, schedule: schedules/dwell_3500.yaml, faults: [{kind: intershaft_bearing, clearance_um: 50.0}], labels: {severity: high, speed_rpm: 3500}}
+    - {name: intershaft_bearing high at 5000, schedule: schedules/dwell_5000.yaml, faults: [{kind: intershaft_bearing, clearance_um: 50.0}], labels: {severity: high, speed_rpm: 5000}}
+    - {name: crack low at 2500, schedule: schedules/dwell_2500.yaml, faults: [{kind: crack, depth_ratio: 0.1}], labels: {severity: low, speed_rpm: 2500}}
+    - {name: crack low at 3500, schedule: schedules/dwell_3500.yaml, faults: [{kind: crack, depth_ratio: 0.1}], labels: {severity: low, speed_rpm: 3500}}
+    - {name: crack low at 5000, schedule: schedules/dwell_5000.yaml, faults: [{kind: crack, depth_ratio: 0.1}], labels: {severity: low, speed_rpm: 5000}}
+    - {name: crack medium at 2500, schedule: schedules/dwell_2500.yaml, faults: [{kind: crack, depth_ratio: 0.25}], labels: {severity: medium, speed_rpm: 2500}}
+    - {name: crack medium at 3500, schedule: schedules/dwell_3500.yaml, faults: [{kind: crack, depth_ratio: 0.25}], labels: {severity: medium, speed_rpm: 3500}}
+    - {name: crack medium at 5000, schedule: schedules/dwell_5000.yaml, faults: [{kind: crack, depth_ratio: 0.25}], labels: {severity: medium, speed_rpm: 5000}}
+    - {name: crack high at 2500, schedule: schedules/dwell_2500.yaml, faults: [{kind: crack, depth_ratio: 0.4}], labels: {severity: high, speed_rpm: 2500}}
+    - {name: crack high at 3500, schedule: schedules/dwell_3500.yaml, faults: [{kind: crack, depth_ratio: 0.4}], labels: {severity: high, speed_rpm: 3500}}
+    - {name: crack high at 5000, schedule: schedules/dwell_5000.yaml, faults: [{kind: crack, depth_ratio: 0.4}], labels: {severity: high, speed_rpm: 5000}}

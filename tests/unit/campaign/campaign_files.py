@@ -15,8 +15,8 @@ B4 = ["inter_shaft_bearing.B4.ky", "inter_shaft_bearing.B4.kz"]
 # 1 kN/m supports sags 62 m (plausibility.py refuses it when the model is built, i.e. on
 # the worker): the campaign records it as failed and goes on.
 SAGGING = {"discs.D1.mass": 1e4, "supports.B1.ky": 1e3, "supports.B1.kz": 1e3,
-           "supports.B2.ky": 1e3, "supports.B2.kz": 1e3, "lpt_shaft.EI": 1.0,
-           "coupling.EI": 1.0}
+           "supports.B2.ky": 1e3, "supports.B2.kz": 1e3, "flexible_shafts.lpt_shaft.EI": 1.0,
+           "connectors.coupling.EI": 1.0}
 
 
 def b4_cases(points=(1e6, 1e7, 1e8), failing=True, sweep_speeds=120):

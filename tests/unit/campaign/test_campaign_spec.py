@@ -119,7 +119,7 @@ def test_explicit_cases_with_labels():
 
 @pytest.mark.parametrize("design, top, words", [
     ({"grid": [{"path": "inter_shaft_bearing.B4.kyy", "values": [1e6]}]}, {},
-     ["design.grid[0].path", "kyy", "allowed there: x, ky, kz, k_theta, cy, cz"]),
+     ["design.grid[0].path", "kyy", "allowed there: lp_disc, hp_disc, x, ky, kz, k_theta, cy, cz"]),
     ({"grid": [{"path": "inter_shaft_bearing.B4", "values": [1e6]}]}, {},
      ["design.grid[0].path", "not a {value, unit} parameter"]),
     ({"grid": [{"path": "unbalance[5].amount", "values": [1e-4]}]}, {},
