@@ -221,8 +221,9 @@ class _Growable:
 
     def _alloc(self, cap: int) -> None:
         old = getattr(self, "arrays", None)
-        self.arrays = {k: np.zeros((cap,) + s, dtype=self._dtypes.get(k, np.float64))
-                       for k, s in self._shapes.items()}
+        self.arrays: dict[str, np.ndarray] = {
+            k: np.zeros((cap,) + s, dtype=self._dtypes.get(k, np.float64))
+            for k, s in self._shapes.items()}
         if old is not None:
             for k in old:
                 self.arrays[k][:self.size] = old[k][:self.size]
@@ -254,12 +255,13 @@ class KalmanOrderEstimator:
 
     def __init__(self, n_orders: int, n_channels: int, q: float, output_every: int,
                  noise_alpha: float, slope_variance: float):
-        self.n_ord, self.n_ch, self.q = n_orders, n_channels, float(q)
-        self.w = float(slope_variance)     # prior variance of the envelope slope per step
-        self.n = 4 * n_orders
+        self.n_ord, self.n_ch, self.process_variance = n_orders, n_channels, float(q)
+        # prior variance of the envelope slope per step
+        self.slope_variance = float(slope_variance)
+        self.n_states = 4 * n_orders
         self.every = int(output_every)
         self.alpha = float(noise_alpha)
-        n, k2, c = self.n, 2 * n_orders, n_channels
+        n, k2, c = self.n_states, 2 * n_orders, n_channels
         self.steps = _Growable({"kg": (n,), "hv": (k2,), "ev": (c,), "si": (),
                                 "rs": (n_orders,)}, {"rs": np.uint8})
         # restart: per order, the step from which its state has run since the prior
@@ -275,13 +277,13 @@ class KalmanOrderEstimator:
     # -- run bookkeeping -------------------------------------------------------------
     def reset(self) -> None:
         """Start a new run: diffuse prior, empty store."""
-        self.x = np.zeros((self.n, self.n_ch))
-        self.P = np.zeros((self.n, self.n))
+        self.x = np.zeros((self.n_states, self.n_ch))
+        self.P = np.zeros((self.n_states, self.n_states))
         for k in range(self.n_ord):
-            _prior_block(self.P, 4 * k, self.w)
+            _prior_block(self.P, 4 * k, self.slope_variance)
         self.nv = np.zeros((2, self.n_ch))
         self.steps.size = self.outs.size = 0
-        self.first_step = None        # j of the first step of the run
+        self.first_step: int | None = None   # j of the first step of the run
         self.base_step = 0            # j of store row 0
         self.base_out = 0             # ordinal of output row 0
         self._restart = np.zeros(self.n_ord, dtype=np.int64)
@@ -303,8 +305,8 @@ class KalmanOrderEstimator:
             return
         if self.first_step is None:
             self.first_step = self.base_step = int(steps[0])
-            self.base_out = -(-self.first_step // self.every)
-            self._restart[:] = self.first_step
+            self.base_out = -(-int(steps[0]) // self.every)
+            self._restart[:] = int(steps[0])
         j0 = int(steps[0])
         if j0 != self.stored_end:
             raise AssertionError("decimated steps must be contiguous within a run")
@@ -318,7 +320,8 @@ class KalmanOrderEstimator:
             # the numba kernel does not bounds-check: refuse to write anywhere else
             raise AssertionError("output slots out of step with the output store")
         sa, oa = st.arrays, ou.arrays
-        _forward(signals, theta, np.ascontiguousarray(active, dtype=np.uint8), self.q, self.w,
+        _forward(signals, theta, np.ascontiguousarray(active, dtype=np.uint8),
+                 self.process_variance, self.slope_variance,
                  self.x, self.P, self.alpha, self.nv, j0, self.every, self.base_out,
                  sa["kg"][r0:], sa["hv"][r0:], sa["ev"][r0:], sa["si"][r0:], sa["rs"][r0:],
                  oa["xo"], oa["po"], oa["xf"], oa["nv"])
@@ -364,7 +367,7 @@ class KalmanOrderEstimator:
         fills `xs` of every output row passed."""
         st, ou = self.steps, self.outs
         hi = back_end - self.base_step
-        r = np.zeros((self.n, self.n_ch))
+        r = np.zeros((self.n_states, self.n_ch))
         _backward(st["kg"], st["hv"], st["ev"], st["si"], st["rs"], self.base_step, self.every,
                   self.base_out, ou["xo"], ou["po"], r, 0, hi, ou["xs"])
 

@@ -12,8 +12,7 @@ import numpy as np
 from rig_nodes.analysis.orders import Order, parse_order
 from rig_nodes.analysis.quality import Quality, flag_names
 from rig_nodes.errors import RigError
-
-RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
+from rig_nodes.units import RPM_PER_RAD_S
 
 
 class AmplitudeViews:
@@ -125,7 +124,7 @@ class OrderTrackResult(AmplitudeViews):
 
     # -- assembly ------------------------------------------------------------------------
     @classmethod
-    def concatenate(cls, parts: Sequence["OrderTrackResult"]) -> "OrderTrackResult":
+    def concatenate(cls, parts: Sequence[OrderTrackResult]) -> OrderTrackResult:
         """Join results of consecutive `StreamingOrderTracker` calls."""
         parts = list(parts)
         if not parts:
@@ -185,7 +184,8 @@ class OrderTrackResult(AmplitudeViews):
 
     def flags_summary(self) -> dict[str, int]:
         """How many (time, order, channel) estimates carry each flag."""
-        return {q.name: int(np.count_nonzero(self.quality & q.value)) for q in Quality if q.value}
+        return {str(q.name): int(np.count_nonzero(self.quality & q.value))
+                for q in Quality if q.value}
 
     def describe_flags(self, i: int, order: Any, channel: Any) -> list[str]:
         return flag_names(int(self.quality[i, self.order_index(order),

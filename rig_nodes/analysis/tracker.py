@@ -35,8 +35,12 @@ from rig_nodes import validation
 from rig_nodes.analysis import bandwidth as bw
 from rig_nodes.analysis import inputs
 from rig_nodes.analysis.coincidence import merge_map
-from rig_nodes.analysis.decimation import (OVERSAMPLING, DecimationPlan, StreamingDecimator,
-                                           plan_decimation)
+from rig_nodes.analysis.decimation import (
+    OVERSAMPLING,
+    DecimationPlan,
+    StreamingDecimator,
+    plan_decimation,
+)
 from rig_nodes.analysis.kalman import DIFFUSE_PRIOR, KalmanOrderEstimator
 from rig_nodes.analysis.order_spec import Order, coefficient_matrix, parse_orders, shafts_of
 from rig_nodes.analysis.quality import Quality
@@ -193,7 +197,7 @@ class _TrackerCore:
     """Decimator + Kalman estimator + output scheduling + flags, for one stream."""
 
     def __init__(self, setup: TrackerSetup):
-        self.s = setup
+        self.setup = setup
         n_ch, n_sh = len(setup.channel_names), len(setup.shafts)
         self.dec = StreamingDecimator(setup.plan, n_ch, n_sh)
         alpha = 1.0 / max(1.0, bw.settling_time(setup.bandwidth_hz) * setup.fs_est_hz)
@@ -210,11 +214,12 @@ class _TrackerCore:
         self._empty = self.result([])
 
     # -- time of a global input sample index --------------------------------------------
-    def time_of_sample(self, sample) -> Any:
-        return self.t_origin + np.asarray(sample) / self.s.fs_hz
+    def time_of_sample(self, sample: Any) -> Any:
+        assert self.t_origin is not None, "no sample has been taken yet"
+        return self.t_origin + np.asarray(sample) / self.setup.fs_hz
 
     def time_of_step(self, step: int) -> float:
-        p = self.s.plan
+        p = self.setup.plan
         return float(self.time_of_sample(step * p.factor + p.delay))
 
     # -- streaming -----------------------------------------------------------------------
@@ -227,8 +232,8 @@ class _TrackerCore:
         line = np.abs(freq)
         active = line >= self.min_order_hz
         merge, self._coincident_runs = merge_map(
-            line, self.s.bandwidth_hz, self.s.fs_est_hz, self.min_order_hz,
-            self._coincident_runs, causal=self.s.lag_steps is not None)
+            line, self.setup.bandwidth_hz, self.setup.fs_est_hz, self.min_order_hz,
+            self._coincident_runs, causal=self.setup.lag_steps is not None)
         active &= merge < 0
         self.est.forward(blk.step, theta, blk.signals, blk.speeds, blk.accels, blk.sample,
                          active, carriers=theta, merge=merge)
@@ -237,7 +242,7 @@ class _TrackerCore:
     def order_frequencies(self, speeds: np.ndarray) -> np.ndarray:
         """Signed order frequency a Omega_LP + b Omega_HP (Hz), (n, K), from shaft
         speeds (n, S) in rad/s."""
-        return self.s.combine(speeds) / (2.0 * math.pi)
+        return self.setup.combine(speeds) / (2.0 * math.pi)
 
     @staticmethod
     def forward_sign(freq: np.ndarray) -> np.ndarray:
@@ -246,10 +251,10 @@ class _TrackerCore:
 
     def carriers(self, angles: np.ndarray, freq: np.ndarray) -> np.ndarray:
         """Forward-turning carrier phases sign(f) (a Psi_LP + b Psi_HP), (n, K)."""
-        return self.s.combine(angles) * self.forward_sign(freq)
+        return self.setup.combine(angles) * self.forward_sign(freq)
 
     def _emit_ready(self) -> list[dict]:
-        lag, est = self.s.lag_steps, self.est
+        lag, est = self.setup.lag_steps, self.est
         if lag is None or est.first_step is None:
             return []
         if lag == 0:
@@ -271,8 +276,8 @@ class _TrackerCore:
     def end_run(self, reason: str) -> list[dict]:
         """Finish the current run ('end' of data or a 'gap'): smooth what is left."""
         est = self.est
-        chunks = []
-        if est.first_step is not None and self.s.lag_steps != 0 and est.outs.size:
+        chunks: list[dict] = []
+        if est.first_step is not None and self.setup.lag_steps != 0 and est.outs.size:
             est.smooth(est.stored_end)
             chunks.append(self._chunk(slice(0, est.outs.size), est.outs["xs"], reason))
         est.reset()
@@ -295,19 +300,19 @@ class _TrackerCore:
         # how much data each order's estimate rests on since / until its state was
         # reset (standstill); the smoother also sees the resets after it
         support = {"steps": steps, "since": steps[:, None] - outs["restart"][rows]}
-        if self.s.lag_steps != 0:
+        if self.setup.lag_steps != 0:
             support["until"] = est.next_resets(steps) - steps[:, None]
         return self.assemble(outs["sample"][rows].copy(),
                              amp.copy(),
-                             outs["speed"][rows, :len(self.s.shafts)].copy(),
-                             outs["accel"][rows, :len(self.s.shafts)].copy(),
+                             outs["speed"][rows, :len(self.setup.shafts)].copy(),
+                             outs["accel"][rows, :len(self.setup.shafts)].copy(),
                              outs["nv"][rows].copy(),
                              est.first_step, last_step, end_reason, support,
                              outs["carrier"][rows].copy(), outs["merge"][rows].copy())
 
     def assemble(self, samples, amp, speeds, accels, noise_var, first_step, last_step,
                  end_reason, support: dict | None = None, carriers=None, merge=None) -> dict:
-        s = self.s
+        s = self.setup
         times = self.time_of_sample(samples).astype(float)
         sigma = np.sqrt(2.0 * self.noise_gain * noise_var)[:, None, :] \
             * np.ones((1, len(s.orders), 1))
@@ -359,7 +364,7 @@ class _TrackerCore:
     def result(self, chunks: list[dict]) -> OrderTrackResult:
         if not chunks and self._empty is not None:
             return self._empty               # immutable and shared: nothing to copy
-        s = self.s
+        s = self.setup
         k, c, n_sh = len(s.orders), len(s.channel_names), len(s.shafts)
         if chunks:
             cat = np.concatenate
@@ -452,7 +457,7 @@ def track_orders(signals: Any, angles: Any, fs: Any, orders: Any = None,
 
 def _track_ls(core: _TrackerCore, sig: np.ndarray, ang: np.ndarray) -> list[dict]:
     from rig_nodes.analysis.vold_kalman_ls import vold_kalman_ls
-    s = core.s
+    s = core.setup
     blk = core.dec.push(sig, ang)
     if len(blk) == 0:
         return []
@@ -566,6 +571,7 @@ class StreamingOrderTracker:
             core.t_origin = t_first
         else:
             expected = self.next_t0
+            assert expected is not None             # t_origin is set
             offset = (t_first - expected) * s.fs_hz
             if offset < -0.5:
                 raise RigError(f"t0 = {t_first!r}: overlaps the previous block, which ended "

@@ -38,11 +38,16 @@ from pathlib import Path
 from typing import NamedTuple
 
 from rig_nodes.bag import mcap_records as rec
-from rig_nodes.bag.metadata import (METADATA_FILE, NO_START_NS, BagMetadata, TopicRecord,
-                                    read_metadata_file)
+from rig_nodes.bag.metadata import (
+    METADATA_FILE,
+    NO_START_NS,
+    BagMetadata,
+    TopicRecord,
+    read_metadata_file,
+)
 from rig_nodes.bag.msgdefs import MessageDefinition
 from rig_nodes.bag.qos import QosProfile, parse_profiles
-from rig_nodes.errors import RigError
+from rig_nodes.errors import RigError, StorageError
 
 _OPCODE_NAMES = {
     rec.HEADER: "header", rec.FOOTER: "footer", rec.SCHEMA: "schema", rec.CHANNEL: "channel",
@@ -139,7 +144,7 @@ class _McapFile:
             self.handle = open(self.path, "rb")
             self.size = self.path.stat().st_size
         except OSError as exc:
-            raise RigError(f"bag file {str(self.path)!r}: cannot be read ({exc.strerror})") \
+            raise StorageError(f"bag file {str(self.path)!r}: cannot be read ({exc.strerror})") \
                 from None
         head = self.read(0, len(rec.MAGIC))
         if head != rec.MAGIC:

@@ -40,7 +40,8 @@ def add_model_options(p) -> None:
 
 def add_speed_law_options(p) -> None:
     p.add_argument("--ratio", type=number_arg,
-                   help="HP/LP speed ratio, negative for a counter-rotating HP spool (default: the config's HP law)")
+                   help="HP/LP speed ratio, negative for a counter-rotating HP spool "
+                        "(default: the config's HP law)")
 
 
 def load_system(args):

@@ -1,8 +1,17 @@
 """`rig campbell`: Campbell diagram and critical speeds per excitation."""
 
-from rig_nodes.cli._common import (MAX_CAMPBELL_SPEEDS, MAX_HARMONICS, add_model_options,
-                                   add_speed_law_options, count, emit, load_system, number_arg,
-                                   ratio_of, rpm)
+from rig_nodes.cli._common import (
+    MAX_CAMPBELL_SPEEDS,
+    MAX_HARMONICS,
+    add_model_options,
+    add_speed_law_options,
+    count,
+    emit,
+    load_system,
+    number_arg,
+    ratio_of,
+    rpm,
+)
 
 # Branches tracked: each is matched at every speed and refined at every crossing;
 # 32 covers every oscillatory mode of the lumped model and the FE model's basis.
@@ -27,7 +36,7 @@ def run(args):
 
     from rig_nodes import validation as v
     from rig_nodes.model.campbell import campbell
-    from rig_nodes.model.modal import RAD_S_PER_RPM
+    from rig_nodes.units import RAD_S_PER_RPM
     lp_max = rpm("--lp-max", args.lp_max, low=1.0)
     n = count("--speeds", args.speeds, 2, MAX_CAMPBELL_SPEEDS)
     harmonics = [count("--harmonics", h, 1, MAX_HARMONICS) for h in args.harmonics]

@@ -12,8 +12,15 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from rig_nodes.cli.speed import (Interrupted, add_ros_arguments, check_namespace, check_timeout,
-                                 no_node_message, ros_session)
+from rig_nodes import contract
+from rig_nodes.cli.speed import (
+    Interrupted,
+    add_ros_arguments,
+    check_namespace,
+    check_timeout,
+    no_node_message,
+    ros_session,
+)
 from rig_nodes.errors import RigError
 
 #: How long the node may take to show up before `rig schedule` says it is waiting, s.
@@ -76,8 +83,9 @@ def run(args) -> int:
         return _run(args, sent)
     except KeyboardInterrupt:
         # before the session's handler is in place, or a second Ctrl-C while canceling
+        state_topic = contract.rig_name(contract.SCHEDULE_STATE)
         print("rig schedule: interrupted again before the cancel was confirmed; check "
-              "/rig/schedule_state" if sent else "rig schedule: interrupted, nothing sent",
+              f"{state_topic}" if sent else "rig schedule: interrupted, nothing sent",
               flush=True)
         return EXIT_INTERRUPTED
 
@@ -92,11 +100,12 @@ def _run(args, on_the_way: list) -> int:
     with ros_session("rig_schedule") as session:
         from rclpy.action import ActionClient
         from rig_interfaces.action import RunSchedule
-        client = ActionClient(session.node, RunSchedule, f"{ns}/run_schedule")
+        client = ActionClient(session.node, RunSchedule, f"{ns}/{contract.RUN_SCHEDULE_ACTION}")
         try:
             ready = session.spin_until(client.server_is_ready, min(QUIET_WAIT_S, timeout))
             if not ready:
-                print(f"rig schedule: waiting for the speed node (action {ns}/run_schedule, "
+                action = f"{ns}/{contract.RUN_SCHEDULE_ACTION}"
+                print(f"rig schedule: waiting for the speed node (action {action}, "
                       f"up to {timeout:g} s)", flush=True)
                 ready = session.spin_until(client.server_is_ready, timeout)
         except Interrupted:
@@ -104,7 +113,7 @@ def _run(args, on_the_way: list) -> int:
             return EXIT_INTERRUPTED
         if not ready:
             raise RigError(no_node_message(args.namespace, timeout,
-                                           f"action server {ns}/run_schedule"))
+                                           f"action server {ns}/{contract.RUN_SCHEDULE_ACTION}"))
         quiet = []                                # set once Ctrl-C: no more progress lines
 
         def on_feedback(msg) -> None:
@@ -136,7 +145,7 @@ def cancel(session, sent, timeout: float) -> str:
     """Cancel the goal after Ctrl-C; what became of it, in a few words."""
     if not session.spin_until(sent.done, timeout, interruptible=False):
         return (f"the goal was sent but the speed node did not answer within {timeout:g} s; "
-                "check /rig/schedule_state")
+                f"check {contract.rig_name(contract.SCHEDULE_STATE)}")
     handle = sent.result()
     if not handle.accepted:
         return "the goal was not accepted, nothing runs"
@@ -144,7 +153,7 @@ def cancel(session, sent, timeout: float) -> str:
     handle.cancel_goal_async()
     if not session.spin_until(result.done, timeout, interruptible=False):
         return (f"cancel sent, but the speed node did not confirm it within {timeout:g} s; "
-                "check /rig/schedule_state")
+                f"check {contract.rig_name(contract.SCHEDULE_STATE)}")
     return result.result().result.message
 
 

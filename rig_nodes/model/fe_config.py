@@ -85,7 +85,7 @@ def parse_fe_section(raw, where: str = "fe",
                      discs: dict[str, tuple[str, ...]] | None = None) -> FEConfig:
     """Validate the `fe:` mapping; errors name the dotted field, value and range.
     `discs`: the description's disc names per rotor (what ``mass_from`` may name)."""
-    discs = PAPER_DISCS if discs is None else discs
+    rotor_discs: dict[str, tuple[str, ...]] = dict(PAPER_DISCS if discs is None else discs)
     v.check_keys(where, raw, ("mesh", "reduction_modes", "lpt_shaft", "shaft_mass", "materials",
                               "lp_sections", "hp_sections"), ("fit",))
     mesh = v.check_keys(f"{where}.mesh", raw["mesh"], ("lp_nodes", "hp_nodes"))
@@ -101,7 +101,7 @@ def parse_fe_section(raw, where: str = "fe",
     materials = {name: _material(f"{where}.materials.{name}", name, m)
                  for name, m in mats_raw.items()}
 
-    sections = {rotor: _sections(f"{where}.{key}", raw[key], materials, discs[rotor])
+    sections = {rotor: _sections(f"{where}.{key}", raw[key], materials, rotor_discs[rotor])
                 for rotor, key in ROTOR_SECTIONS.items()}
     names = [s.name for secs in sections.values() for s in secs]
     for n in names:
@@ -121,7 +121,7 @@ def parse_fe_section(raw, where: str = "fe",
 
 def _count(where: str, raw, low: int, high: int) -> int:
     """An integer {value, unit: "1"} parameter; the message shows the value as written."""
-    return _param(where, raw, "1", (low, high), integer=True)
+    return int(_param(where, raw, "1", (low, high), integer=True))
 
 
 def _material(where: str, name: str, raw) -> Material:
@@ -135,7 +135,7 @@ def _sections(where: str, raw, materials: dict[str, Material],
               disc_names: tuple[str, ...]) -> tuple[SectionSpec, ...]:
     if not isinstance(raw, list) or not raw:
         raise v.fail(where, raw, "must be a list of sections from front to rear")
-    out = []
+    out: list[SectionSpec] = []
     for i, s in enumerate(raw):
         w = f"{where}[{i}]"
         v.check_keys(w, s, SECTION_KEYS)

@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+# Files only, never a window (no display needed): the non-interactive backend.
+plt.switch_backend("Agg")
 
-WHIRL_STYLE = {"forward": dict(color="tab:blue", ls="-"),
+WHIRL_STYLE: dict[str, dict[str, Any]] = {"forward": dict(color="tab:blue", ls="-"),
                "backward": dict(color="tab:orange", ls="--")}
 
 
@@ -45,11 +46,12 @@ def place_labels(fig, ax, labels) -> None:
     (its marker stays)."""
     renderer = fig.canvas.get_renderer()
     box = ax.get_window_extent(renderer)
-    placed = []
+    placed: list[Any] = []
     for x, y, text, style in labels:
         style = dict(style)
         optional = style.pop("optional", False)    # dropped where there is no free place
-        ann, free = None, False
+        ann: Any = None
+        free = False
         for dx, dy in LABEL_OFFSETS:
             if ann is not None:
                 ann.remove()

@@ -8,7 +8,6 @@ testable without reading an .rrd back.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Union
 
 import numpy as np
 
@@ -94,7 +93,7 @@ class CloudBatch:
     radius: float = 0.5
 
 
-Batch = Union[ScalarBatch, StripBatch, PointBatch, BarBatch, CloudBatch, SeriesStyle, FlipY]
+Batch = ScalarBatch | StripBatch | PointBatch | BarBatch | CloudBatch | SeriesStyle | FlipY
 
 
 def rows(batches: list[Batch]) -> dict[str, int]:

@@ -13,13 +13,28 @@ from collections.abc import Sequence
 import numpy as np
 
 from rig_nodes.msgs import JointStateData
+from rig_nodes.units import RPM_PER_RAD_S
 from rig_nodes.viz import entities as ent
-from rig_nodes.viz.batches import (BarBatch, Batch, CloudBatch, FlipY, PointBatch, ScalarBatch,
-                                   SeriesStyle, StripBatch, Timelines)
+from rig_nodes.viz.batches import (
+    BarBatch,
+    Batch,
+    CloudBatch,
+    FlipY,
+    PointBatch,
+    ScalarBatch,
+    SeriesStyle,
+    StripBatch,
+    Timelines,
+)
 from rig_nodes.viz.options import ViewOptions, orbit_geometry, stride
-from rig_nodes.viz.orders import RPM_PER_RAD_S, OrderSeries
-from rig_nodes.viz.spectra import (SPEED_WAIT_S, WATERFALL_FLOOR, SpectrumBuilder,
-                                   SpeedHistory, log_colors)
+from rig_nodes.viz.orders import OrderSeries
+from rig_nodes.viz.spectra import (
+    SPEED_WAIT_S,
+    WATERFALL_FLOOR,
+    SpectrumBuilder,
+    SpeedHistory,
+    log_colors,
+)
 from rig_nodes.viz.streams import OrbitBuilder, SampleRun, kept
 
 SHAFT_SPEED_CHANNELS = {"lp": "lp_speed", "hp": "hp_speed"}

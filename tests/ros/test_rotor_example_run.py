@@ -15,11 +15,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from ros_processes import venv_python
 
 from rig_nodes.model import RAD_S_PER_RPM, campbell, load_rotor_config
 from rig_nodes.model.registry import build_model
 from rig_nodes.paths import CONFIG_DIR
+
+from ros_processes import venv_python
 
 RIG = str(Path(venv_python()).parent / "rig")
 EXAMPLE = CONFIG_DIR / "rotors" / "three_disc_two_bearings.yaml"

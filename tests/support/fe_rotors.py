@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+
 import numpy as np
 import scipy.linalg as sl
 from scipy.optimize import brentq
 
 from rig_nodes.model.elements import Attachment, GroundSupport, RigidDisc
 from rig_nodes.model.fe_beam import Material, ShaftElement, TubeSection
-from rig_nodes.model.fe_subsystems import transformed
+from rig_nodes.model.subsystems import transformed
 from rig_nodes.model.system import DiscInfo, build_system
 
 STEEL = Material("steel", 2.06e11, 2.06e11 / 2.6, 7850.0)
@@ -90,7 +91,7 @@ def timoshenko_pinned_frequency(n, length, section, spin=0.0, whirl=+1) -> float
     """
     s = section
     rho, E, G = s.material.density, s.material.E, s.material.G
-    A, I = s.area, s.inertia
+    A, I = s.area, s.inertia  # noqa: E741  (area and second moment, as in the formulas)
     kga = s.shear_coefficient * G * A
     k = n * math.pi / length
 

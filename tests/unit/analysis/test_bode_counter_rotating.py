@@ -11,7 +11,7 @@ import pytest
 
 from rig_nodes.analysis.bode import BodeCurve, critical_speeds_of_curve
 from rig_nodes.analysis.orders import Order
-from rig_nodes.analysis.synthetic import sdof_peak_ratio, sdof_unbalance_response
+from rig_nodes.testing.synthetic import sdof_peak_ratio, sdof_unbalance_response
 
 ZETA, NC_RPM = 0.02, 3400.0
 

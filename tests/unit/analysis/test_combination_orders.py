@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 from rig_nodes.analysis import StreamingOrderTracker, track_orders
-from rig_nodes.analysis import synthetic as sy
 from rig_nodes.analysis.order_spec import parse_order, parse_orders
 from rig_nodes.analysis.result import OrderTrackResult
+from rig_nodes.testing import synthetic as sy
 
 FS = 10_000.0
 NOISE = 0.1

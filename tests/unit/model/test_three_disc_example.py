@@ -94,7 +94,7 @@ def test_lumped_and_fe_agree_on_the_first_modes(lumped, fe):
     f_l, f_fe = natural_frequencies_hz(lumped)[:6], natural_frequencies_hz(fe)[:6]
     assert np.all(np.abs(f_fe / f_l - 1) < 0.05), (f_l, f_fe)
     # Shapes at the disc DOFs (y-plane, standstill): the first two pairs alike.
-    from rig_nodes.model.fe_reduction import planar_modes
+    from rig_nodes.model.reduction import planar_modes
     _, s_l = planar_modes(lumped, "y", 3)
     _, s_fe = planar_modes(fe, "y", 3)
     rows_l = [d.dofs[0] for d in lumped.discs.values()] + [d.dofs[3] for d in lumped.discs.values()]
@@ -125,7 +125,7 @@ def test_model_commands_run_on_the_example_as_processes(tmp_path, lumped):
     assert modal.returncode == 0, modal.stderr
     modes = json.loads(modal.stdout)["modes"]
     # The damped system's |λ| (ζ ~ 3 %) against the undamped standstill frequencies.
-    assert [m["undamped_frequency_hz"] for m in modes[::2]][:3] == pytest.approx(f_n[::2][:3],
+    assert [m["eigenvalue_modulus_hz"] for m in modes[::2]][:3] == pytest.approx(f_n[::2][:3],
                                                                                   rel=2e-3)
     assert [m["frequency_hz"] for m in modes] == pytest.approx(
         [m.frequency_hz for m in modal_analysis(lumped, n_modes=8).modes], rel=1e-9)

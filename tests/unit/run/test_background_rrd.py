@@ -11,8 +11,8 @@ from rig_nodes.run.background_rrd import (
     partial_path,
     waveform_rate_hz,
 )
+from rig_nodes.testing.sim_bag import write_simulated_bag
 from rig_nodes.viz.rrd_read import entity_rows
-from rig_nodes.viz.sim_bag import write_simulated_bag
 
 
 @pytest.mark.parametrize("top_rpm", [0.0, 3000.0, 9000.0, 9001.0, 20000.0, 50000.0])

@@ -2,7 +2,7 @@
 no more at its peak than a 1-minute one.
 
 The path of a batch run without ROS: the simulator block by block, each block
-serialized and written to an MCAP bag (viz.sim_bag, the messages the node
+serialized and written to an MCAP bag (testing.sim_bag, the messages the node
 publishes), and the streaming order tracker fed the same blocks (the analyzer
 node's core). Measured by allocation tracking (tracemalloc's peak of live Python
 and numpy allocations), not by time. The rig goes up and down the same speed range
@@ -28,7 +28,7 @@ from rig_nodes.model import (
     load_rotor_config,
 )
 from rig_nodes.sim import Simulator, sim_config
-from rig_nodes.viz.sim_bag import write_simulated_bag
+from rig_nodes.testing.sim_bag import write_simulated_bag
 
 FS = 2000.0
 PARAMS = {"sample_rate_hz": FS, "block_size": 1000, "probe_noise_um_rms": 0.05}

@@ -137,6 +137,7 @@ def test_live_core_fed_message_by_message_writes_what_rig_view_writes(tmp_path):
     (messages one by one, flushed at irregular moments) -> identical rows and values."""
     sys.path.insert(0, str(Path(__file__).parent))
     from test_viz_export import write_sim_bag
+
     from rig_nodes.model.config import load_rotor_config
     from rig_nodes.model.registry import build_model
     cfg = load_rotor_config(None)
@@ -207,7 +208,7 @@ def test_bridge_parameters_are_checked_by_name():
                          ({"reliable": "yes"}, "reliable = 'yes': must be true or false"),
                          ({"orbit_max_points": 3}, "orbit_max_points = 3"),
                          ({"bode_orders": ["1xLP", "9xMP"]}, "bode_orders[1] = '9xMP'"),
-                         ({"colour": 1}, "colour = 1: unknown parameter")):
+                         ({"colour": 1}, "colour: unknown parameter of the rerun_bridge node; known: mode")):
         with pytest.raises(ConfigError, match=text.replace("[", r"\[").replace("]", r"\]")):
             parse_bridge_config(values)
 

@@ -14,6 +14,7 @@ from collections.abc import Callable, Collection, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from rig_nodes import contract
 from rig_nodes import msgs as M
 from rig_nodes.bag import BagWriter
 from rig_nodes.model.system import RotorSystem
@@ -25,10 +26,8 @@ from rig_nodes.sim import (
     sim_config,
 )
 
-TOPIC_TYPES = {"probes": M.SAMPLE_BLOCK_TYPE, "bearing_forces": M.SAMPLE_BLOCK_TYPE,
-               "shaft_block": M.SAMPLE_BLOCK_TYPE, "shafts": M.JOINT_STATE_TYPE,
-               "keyphasor": M.KEYPHASOR_EVENTS_TYPE}
-DEFAULT_TOPICS = ("probes", "bearing_forces", "shaft_block", "shafts", "keyphasor")
+DEFAULT_TOPICS = (*contract.BLOCK_TOPICS, contract.SHAFTS, contract.KEYPHASOR)
+TOPIC_TYPES = {topic: contract.topic(topic).type for topic in DEFAULT_TOPICS}
 START_NS = 1_700_000_000_000_000_000
 
 
@@ -49,10 +48,10 @@ def write_simulated_bag(path: str | Path, system: RotorSystem, unbalances, secon
     """Simulate `seconds` and write the bag; `extra` adds (topic, type, log_ns, cdr) messages."""
     sim = Simulator(system, unbalances, sim_config(sim_params or {}))
     n = sim.config.block_size
-    layout = {"probes": ([c.name for c in system.probe_channels],
-                         ["um"] * len(system.probe_channels)),
-              "bearing_forces": ([c.name for c in system.bearing_channels],
-                                 ["N"] * len(system.bearing_channels))}
+    layout = {contract.PROBES: ([c.name for c in system.probe_channels],
+                                ["um"] * len(system.probe_channels)),
+              contract.BEARING_FORCES: ([c.name for c in system.bearing_channels],
+                                        ["N"] * len(system.bearing_channels))}
     kp_sequence = {"lp": 0, "hp": 0}
     blocks = int(round(seconds / (n * sim.dt)))
     with BagWriter(path) as bag:
@@ -76,14 +75,15 @@ def write_simulated_bag(path: str | Path, system: RotorSystem, unbalances, secon
 
 
 def _messages(topic: str, k: int, b, sim: Simulator, layout, kp_sequence) -> list[bytes]:
-    if topic in layout or topic == "shaft_block":
+    if topic in layout or topic == contract.SHAFT_BLOCK:
         # the node's encoder and precision: the bytes the simulation node publishes
         names, units = layout.get(topic, (SHAFT_CHANNELS, SHAFT_UNITS))
-        data = {"probes": b.probes_um, "bearing_forces": b.forces_n}.get(topic, b.shaft)
+        data = {contract.PROBES: b.probes_um, contract.BEARING_FORCES: b.forces_n}.get(topic,
+                                                                                   b.shaft)
         stamp = M.stamp_fields(b.t0)
         return [M.SampleBlockEncoder("", names, units, BLOCK_PRECISION[topic])
                 .encode(stamp["sec"], stamp["nanosec"], k, b.dt, data)]
-    if topic == "shafts":
+    if topic == contract.SHAFTS:
         return [M.encode(M.joint_state_values(b.t0 + b.n * b.dt, ["lp", "hp"], sim.psi,
                                               sim.omega), M.JOINT_STATE)]
     out = []
