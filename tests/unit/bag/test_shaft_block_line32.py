@@ -18,13 +18,13 @@ import numpy as np
 import pytest
 
 from rig_nodes import msgs
-from rig_nodes.analysis import synthetic as sy
 from rig_nodes.analysis import track_orders
 from rig_nodes.bag import BagReader, BagWriter
 from rig_nodes.errors import RigError
 from rig_nodes.msgs.layouts import SAMPLE_BLOCK_TYPE
 from rig_nodes.ros_env import ensure_ros_environment
 from rig_nodes.sim import BLOCK_PRECISION, SHAFT_CHANNELS, SHAFT_UNITS
+from rig_nodes.testing import synthetic as sy
 
 ensure_ros_environment()
 
