@@ -53,6 +53,7 @@ class OrderTrackResult(AmplitudeViews):
     smoother, 0 for a causal filter.  `coincident_with` (n, K) int8: the order an
     estimate was taken from because the two lines coincide there (coincidence.py),
     -1 for none (None: a result made before coincidences were detected).
+    `error_bound_pct` (n, K, C): the close-order error bound (error_bound.py).
     """
 
     times: np.ndarray
@@ -69,6 +70,9 @@ class OrderTrackResult(AmplitudeViews):
     method: str
     meta: dict[str, Any] = field(default_factory=dict)
     coincident_with: np.ndarray | None = None
+    # (n, K, C) close-order error bound of each estimate in percent of its amplitude
+    # (error_bound.py), NaN at the noise floor; None where it was not computed
+    error_bound_pct: np.ndarray | None = None
 
     # -- selection -------------------------------------------------------------------
     def __len__(self) -> int:
@@ -146,7 +150,9 @@ class OrderTrackResult(AmplitudeViews):
             quality=cat([p.quality for p in parts]),
             amplitude_sigma=cat([p.amplitude_sigma for p in parts]),
             coincident_with=None if any(p.coincident_with is None for p in parts)
-            else cat([p.coincident_with for p in parts]))
+            else cat([p.coincident_with for p in parts]),
+            error_bound_pct=None if any(p.error_bound_pct is None for p in parts)
+            else cat([p.error_bound_pct for p in parts]))
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-ready dict (lists of floats; phase in degrees; r/min)."""

@@ -36,6 +36,7 @@ from rig_nodes.analysis import inputs
 from rig_nodes.analysis.coincidence import merge_map
 from rig_nodes.analysis.decimation import (OVERSAMPLING, DecimationPlan, StreamingDecimator,
                                            plan_decimation)
+from rig_nodes.analysis.error_bound import CausalCloseOrderBound
 from rig_nodes.analysis.kalman import DIFFUSE_PRIOR, KalmanOrderEstimator
 from rig_nodes.analysis.order_spec import Order, coefficient_matrix, parse_orders, shafts_of
 from rig_nodes.analysis.quality import Quality
@@ -508,6 +509,10 @@ class StreamingOrderTracker:
                                 output_rate_hz, lag_s, low_snr_phase_deg, offline=False,
                                 widen_passband=max_order_hz is None)
         self._core = _TrackerCore(self.setup)
+        # ORDERS_TOO_CLOSE from the close-order error bound of the estimates so far
+        # (error_bound.py), as `rig analyze` flags it from the whole record
+        self._bound = CausalCloseOrderBound(len(self.setup.orders), len(names),
+                                            self.setup.bandwidth_hz)
         self._last_angles: np.ndarray | None = None
         # Small blocks are collected and run through the pipeline together: the
         # per-call cost of the numba kernels is paid once per batch.  Outputs hang
@@ -584,7 +589,7 @@ class StreamingOrderTracker:
         self._pending_n += len(sig)
         if self._pending_n >= self._batch_samples:
             chunks += self._run_pending()
-        return core.result(chunks)
+        return self._bound.update(core.result(chunks))
 
     def _run_pending(self) -> list[dict]:
         if not self._pending:
@@ -603,4 +608,6 @@ class StreamingOrderTracker:
         chunks = self._run_pending() + core.end_run("end")
         core.dec.skip(0)          # a later block starts a fresh run
         self._last_angles = None
-        return core.result(chunks)
+        out = self._bound.update(core.result(chunks))
+        self._bound.reset()
+        return out

@@ -99,10 +99,12 @@ def test_standstill_is_reported_as_no_estimate_and_the_state_stays_bounded(runs)
     idle = long.times < IDLE_S
     assert idle.sum() == pytest.approx(10 * IDLE_S, abs=2)        # 10 estimates/s went on
     assert np.isfinite(long.amplitude).all() and np.isfinite(long.amplitude_sigma).all()
-    # every order at rest: exactly 0, flagged LOW_SNR (and its mirror line too close)
+    # every order at rest: exactly 0, flagged LOW_SNR (and its mirror line too close:
+    # no close-order bound at rest, NaN, so the fixed rule decides; error_bound.py)
     assert np.array_equal(long.amplitude[idle], np.zeros_like(long.amplitude[idle]))
     assert (long.quality[idle] & Quality.LOW_SNR).all()
     assert (long.quality[idle] & Quality.ORDERS_TOO_CLOSE).all()
+    assert np.isnan(long.error_bound_pct[idle]).all()
     # nothing absurd anywhere: no estimate above twice the largest true amplitude
     assert np.abs(long.amplitude).max() < 2 * max(abs(a) for a in TRUTH.values())
     # the covariance (units of the noise variance) never exceeded the reset bound

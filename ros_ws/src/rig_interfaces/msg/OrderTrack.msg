@@ -16,3 +16,7 @@ string unit                 # unit of the amplitudes, e.g. "um", "N"
 float64 phase_lag_deg       # Bently phase lag, 0..360 deg: (-phi) mod 360
 float64 math_phase_deg      # math phase phi, -180..180 deg
 uint8 quality               # bit set of QUALITY_* flags
+float64 error_bound_pct     # %, the estimator's own close-order error bound: relative complex
+                            # error of this estimate from other orders near its frequency, in
+                            # percent of the amplitude (phase bound = asin(bound)); NaN where not
+                            # computed (at the noise floor, or a bag recorded before this field)
