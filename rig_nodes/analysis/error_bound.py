@@ -44,8 +44,9 @@ time flagged vs time the true error exceeds 1 % / 1 deg:
 | 1xHP 0.3 Hz above 2xLP: ramp, 30 s dwell, ramp | 21.2 / 26.4 s | 25.7 / 32.2 s | 39 s |
 | 1xLP x 1xHP crossing on both resonances | 1.04 / 1.19 s | 1.14 / 1.31 s | 3.0 s |
 
-and the flag covers every erroneous estimate.  Offline only: the streaming tracker has no future
-data and keeps the fixed rule (and OrderTrack has no field for the bound).
+and the flag covers every erroneous estimate.  The streaming tracker (live analyzer) flags from
+`CausalCloseOrderBound`, the bound of the record so far, and publishes it as
+OrderTrack.error_bound_pct.
 """
 
 from __future__ import annotations

@@ -20,7 +20,8 @@ and what is allowed, so a caller can count the message as malformed and go on.
 from rig_nodes.msgs.cdr import CdrReader, CdrWriter, decode, encode
 from rig_nodes.msgs.layouts import (JOINT_STATE, JOINT_STATE_TYPE, KEYPHASOR_EVENTS,
                                     KEYPHASOR_EVENTS_TYPE, ORDER_TRACK, ORDER_TRACK_ARRAY,
-                                    ORDER_TRACK_ARRAY_TYPE, SAMPLE_BLOCK, SAMPLE_BLOCK_TYPE,
+                                    ORDER_TRACK_ARRAY_TYPE, ORDER_TRACK_ARRAY_V1,
+                                    ORDER_TRACK_V1, SAMPLE_BLOCK, SAMPLE_BLOCK_TYPE,
                                     SCHEDULE_STATE, SCHEDULE_STATE_TYPE)
 from rig_nodes.msgs.order_tracks import (TRACK_FLOATS, OrderTrackArrayData,
                                          OrderTrackArrayEncoder, OrderTrackRow,
@@ -36,7 +37,8 @@ from rig_nodes.msgs.stamps import stamp_fields
 __all__ = [
     "CdrReader", "CdrWriter", "JOINT_STATE", "JOINT_STATE_TYPE", "JointStateData",
     "KEYPHASOR_EVENTS", "KEYPHASOR_EVENTS_TYPE", "KeyphasorData", "ORDER_TRACK",
-    "ORDER_TRACK_ARRAY", "ORDER_TRACK_ARRAY_TYPE", "OrderTrackArrayData",
+    "ORDER_TRACK_ARRAY", "ORDER_TRACK_ARRAY_TYPE", "ORDER_TRACK_ARRAY_V1", "ORDER_TRACK_V1",
+    "OrderTrackArrayData",
     "OrderTrackArrayEncoder", "OrderTrackRow", "SAMPLE_BLOCK", "SAMPLE_BLOCK_TYPE",
     "SCHEDULE_STATE", "SCHEDULE_STATE_TYPE", "SampleBlockData", "SampleBlockEncoder",
     "TRACK_FLOATS", "decode", "decode_joint_state", "decode_keyphasor_events",

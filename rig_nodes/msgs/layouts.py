@@ -29,10 +29,15 @@ ORDER_TRACK: Layout = (
     ("channel", "string"), ("order", "string"), ("speed_rpm", "float64"),
     ("frequency_hz", "float64"), ("amplitude_0pk", "float64"), ("amplitude_pkpk", "float64"),
     ("unit", "string"), ("phase_lag_deg", "float64"), ("math_phase_deg", "float64"),
-    ("quality", "uint8"))
+    ("quality", "uint8"), ("error_bound_pct", "float64"))
+# OrderTrack as recorded before error_bound_pct (order_tracks.py decodes both)
+ORDER_TRACK_V1: Layout = ORDER_TRACK[:-1]
 ORDER_TRACK_ARRAY: Layout = (
     ("header", HEADER), ("lag_s", "float64"), ("bandwidth_hz", "float64"),
     ("tracks", [ORDER_TRACK]))
+ORDER_TRACK_ARRAY_V1: Layout = (
+    ("header", HEADER), ("lag_s", "float64"), ("bandwidth_hz", "float64"),
+    ("tracks", [ORDER_TRACK_V1]))
 SCHEDULE_STATE: Layout = (
     ("header", HEADER), ("schedule", "string"), ("state", "string"), ("progress", "float64"),
     ("elapsed_s", "float64"), ("lp_setpoint_rpm", "float64"), ("hp_setpoint_rpm", "float64"),

@@ -60,7 +60,8 @@ from rig_nodes.analysis.block_pairing import BlockPair, BlockPairer, Loss  # noq
 from rig_nodes.analysis.orders import shafts_of  # noqa: E402
 from rig_nodes.analysis.result import OrderTrackResult  # noqa: E402
 from rig_nodes.errors import RigError  # noqa: E402
-from rig_nodes.msgs import OrderTrackArrayEncoder, decode_sample_block, stamp_fields  # noqa: E402
+from rig_nodes.msgs import (TRACK_FLOATS, OrderTrackArrayEncoder,  # noqa: E402
+                            decode_sample_block, stamp_fields)
 from rig_nodes.nodes import bag_ros  # noqa: E402
 from rig_nodes.nodes.readiness import Readiness  # noqa: E402
 
@@ -319,15 +320,18 @@ class Analyzer(Node):
                            np.broadcast_to(result.order_frequency_hz[:, :, None],
                                            result.amplitude.shape),
                            result.amplitude_0pk, result.amplitude_pkpk,
-                           result.phase_lag_deg, result.math_phase_deg], axis=-1)
+                           result.phase_lag_deg, result.math_phase_deg,
+                           _bound_pct(result)], axis=-1)
         n = len(result)
-        values = values.reshape(n, -1, 6)              # order-major tracks
+        values = values.reshape(n, -1, len(TRACK_FLOATS))   # order-major tracks
         quality = result.quality.reshape(n, -1)
-        bad = ~np.isfinite(values).all(axis=2)
+        # the close-order error bound is NaN where it was not computed (LOW_SNR, young)
+        bad = ~np.isfinite(values[:, :, :-1]).all(axis=2)
         if bad.any():
             # The tracker guarantees finite estimates; should one slip through, publish
             # it as no estimate (0, LOW_SNR) rather than a number nobody can use.
-            values = np.where(bad[:, :, None], 0.0, values)
+            values[:, :, :-1] = np.where(bad[:, :, None], 0.0, values[:, :, :-1])
+            values[:, :, -1] = np.where(bad, np.nan, values[:, :, -1])
             quality = np.where(bad, quality | OrderTrack.QUALITY_LOW_SNR, quality).astype(np.uint8)
             self._problem("non-finite", f"{int(bad.sum())} non-finite estimates published "
                                         "as 0 with QUALITY_LOW_SNR")
@@ -378,6 +382,14 @@ class Analyzer(Node):
         msg = DiagnosticArray(status=[status])
         msg.header.stamp.sec, msg.header.stamp.nanosec = _stamp(self.data_time)
         self.diag_pub.publish(msg)
+
+
+def _bound_pct(result: OrderTrackResult) -> np.ndarray:
+    """(n, K, C) close-order error bound in percent (the streaming tracker's, error_bound.py);
+    NaN where there is none."""
+    if result.error_bound_pct is None:
+        return np.full(result.amplitude.shape, np.nan)
+    return result.error_bound_pct
 
 
 def _stamp(t: float) -> tuple[int, int]:

@@ -14,6 +14,8 @@ padding are covered for every type.
 from __future__ import annotations
 
 import array
+import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -196,7 +198,7 @@ def keyphasor_events():
 def order_track_arrays():
     track = OrderTrack(channel="D1_x", order="1xLP", speed_rpm=3528.0, frequency_hz=58.8,
                        amplitude_0pk=21.5, amplitude_pkpk=43.0, unit="um", phase_lag_deg=91.0,
-                       math_phase_deg=-91.0, quality=5)
+                       math_phase_deg=-91.0, quality=5, error_bound_pct=0.35)
     odd = OrderTrack(channel="B4_yy", order="2xHP", unit="N", quality=0)
     out = []
     for frame_id, tracks in zip(FRAME_IDS, ([], [track], [odd], [track, odd], [odd, track])):
@@ -260,7 +262,7 @@ def test_keyphasor_events_decode():
 def test_order_track_array_values_and_decode():
     tracks = [dict(channel="D1_x", order="1xLP", speed_rpm=3528.0, frequency_hz=58.8,
                    amplitude_0pk=21.5, amplitude_pkpk=43.0, unit="um", phase_lag_deg=91.0,
-                   math_phase_deg=-91.0, quality=5),
+                   math_phase_deg=-91.0, quality=5, error_bound_pct=0.25),
               dict(channel="B4_y", order="2xHP", unit="N", quality=0)]
     values = msgs.order_track_array_values(3.25, tracks, lag_s=0.5, bandwidth_hz=2.0)
     msg = deserialize_message(msgs.encode(values, msgs.ORDER_TRACK_ARRAY), OrderTrackArray)
@@ -269,11 +271,36 @@ def test_order_track_array_values_and_decode():
     assert (msg.tracks[1].speed_rpm, msg.tracks[1].unit) == (0.0, "N")
     arr = msgs.decode_order_track_array(serialize_message(msg))
     assert arr.t == 3.25
-    assert arr.tracks[0] == msgs.OrderTrackRow("D1_x", "1xLP", 3528.0, 43.0, "um", 91.0, 5)
-    assert arr.tracks[1] == msgs.OrderTrackRow("B4_y", "2xHP", 0.0, 0.0, "N", 0.0, 0)
+    assert arr.tracks[0] == msgs.OrderTrackRow("D1_x", "1xLP", 3528.0, 43.0, "um", 91.0, 5, 0.25)
+    assert arr.tracks[1].error_bound_pct != arr.tracks[1].error_bound_pct   # NaN: not given
+    assert replace(arr.tracks[1], error_bound_pct=0.0) == \
+        msgs.OrderTrackRow("B4_y", "2xHP", 0.0, 0.0, "N", 0.0, 0, 0.0)
     values["tracks"][1]["order"] = ""
     with pytest.raises(RigError, match=r"tracks\[1\]: channel 'B4_y' and order '' must be"):
         msgs.decode_order_track_array(msgs.encode(values, msgs.ORDER_TRACK_ARRAY))
+
+
+def test_an_order_track_array_from_before_error_bound_pct_decodes():
+    """Bags recorded before OrderTrack.error_bound_pct hold tracks that end at quality:
+    they decode, the bound NaN; a message that fits neither layout is refused."""
+    for msg in order_track_arrays():
+        tracks = [{name: getattr(t, name) for name, _ in msgs.ORDER_TRACK_V1}
+                  for t in msg.tracks]
+        old = msgs.encode({"header": {"stamp": {"sec": 3, "nanosec": 250_000_000},
+                                      "frame_id": msg.header.frame_id},
+                           "lag_s": 0.5, "bandwidth_hz": 2.0, "tracks": tracks},
+                          msgs.ORDER_TRACK_ARRAY_V1)
+        if msg.tracks:
+            assert len(old) < len(serialize_message(msg))      # 8 bytes less per track
+        arr = msgs.decode_order_track_array(old)
+        new = msgs.decode_order_track_array(serialize_message(msg))
+        assert arr.t == new.t == 3.25 and len(arr.tracks) == len(msg.tracks)
+        for a, b, t in zip(arr.tracks, new.tracks, msg.tracks):
+            assert math.isnan(a.error_bound_pct)
+            assert replace(a, error_bound_pct=0.0) == replace(b, error_bound_pct=0.0)
+            assert b.error_bound_pct == t.error_bound_pct
+    with pytest.raises(RigError, match=r"^OrderTrackArray"):
+        msgs.decode_order_track_array(serialize_message(order_track_arrays()[3]) + bytes(16))
 
 
 def test_schedule_name():
@@ -288,7 +315,7 @@ def test_schedule_name():
 def test_order_track_array_encoder_writes_what_rclpy_reads(frame_id, channels, unit):
     enc = msgs.OrderTrackArrayEncoder(frame_id, ORDERS, channels, unit)
     rng = np.random.default_rng(len(frame_id))
-    values = rng.standard_normal((enc.n_tracks, 6))
+    values = rng.standard_normal((enc.n_tracks, len(msgs.TRACK_FLOATS)))
     quality = rng.integers(0, 16, enc.n_tracks).astype(np.uint8)
     raw = enc.encode(7, 123_456_789, 0.447, 2.236, values, quality)
     msg = deserialize_message(raw, OrderTrackArray)
