@@ -62,9 +62,17 @@ def waveform_view(name: str, paths: Sequence[str], window_s: float,
                               time_ranges=[_recent(window_s)])
 
 
-def orbit_view(station: str) -> rrb.Spatial2DView:
-    return rrb.Spatial2DView(name=f"orbit {station} (x right, y up) [µm]", origin="/",
-                             contents=[ent.orbit(station)])
+def orbit_view(station: str, short: bool = False) -> rrb.Spatial2DView:
+    # short: the station first, so a narrow panel (Overview grid) still says which it is
+    name = f"{station} orbit [µm]" if short else f"orbit {station} (x right, y up) [µm]"
+    return rrb.Spatial2DView(name=name, origin="/", contents=[ent.orbit(station)])
+
+
+def shaft_speed_views() -> list[rrb.TimeSeriesView]:
+    """LP and HP speed in panels of their own: on one axis the LP line sat below the
+    lowest tick (HP = 1.5 LP) and could not be read at a critical speed."""
+    return [rrb.TimeSeriesView(name=f"{s.upper()} speed [r/min]", origin="/",
+                               contents=[ent.shaft(s)]) for s in ent.SHAFT_NAMES]
 
 
 def bode_tab(layout: RigLayout, order: str) -> rrb.Container:
@@ -102,18 +110,20 @@ def spectra_tab(layout: RigLayout) -> rrb.Container:
 
 
 def default_blueprint(layout: RigLayout, scene: ModelScene | None = None,
-                      options: ViewOptions | None = None) -> rrb.Blueprint:
+                      options: ViewOptions | None = None,
+                      active_tab: int = 0, follow: bool = False) -> rrb.Blueprint:
+    """The rig's tabs; `active_tab` (index) is the one shown first; `follow`: the time
+    cursor follows the newest data (the whole of a file as it loads) instead of
+    starting at its first time."""
     o = options or ViewOptions()
     probes = [ent.probe(c) for c in layout.probe_channels]
-    shafts = [ent.shaft(s) for s in ent.SHAFT_NAMES]
     forces = [ent.force(c) for c in layout.force_channels]
     orbits = [orbit_view(s) for s, _, _ in layout.stations]
 
     overview = rrb.Horizontal(
         rrb.Vertical(waveform_view("probes", probes, o.waveform_window_s, "µm"),
-                     rrb.TimeSeriesView(name="shaft speeds [r/min]", origin="/",
-                                        contents=shafts)),
-        rrb.Grid(*[orbit_view(s) for s, _, _ in layout.stations], grid_columns=2)
+                     *shaft_speed_views(), row_shares=[2, 1, 1]),
+        rrb.Grid(*[orbit_view(s, short=True) for s, _, _ in layout.stations], grid_columns=2)
         if orbits else rrb.TextDocumentView(name="no probe stations"),
         rrb.Vertical(*[rrb.TimeSeriesView(
             name=f"{order} amplitude [µm pk-pk]", origin="/",
@@ -131,9 +141,9 @@ def default_blueprint(layout: RigLayout, scene: ModelScene | None = None,
     tabs = [overview,
             rrb.Grid(*station_views, grid_columns=2, name="Probes"),
             rrb.Grid(*orbits, grid_columns=2, name="Orbits"),
-            rrb.Vertical(rrb.TimeSeriesView(name="shaft speeds [r/min]", origin="/",
-                                            contents=shafts),
+            rrb.Vertical(*shaft_speed_views(),
                          waveform_view("bearing forces", forces, o.waveform_window_s, "N"),
+                         row_shares=[1, 1, 2],
                          name="Shafts & forces")]
     tabs += [bode_tab(layout, order) for order in layout.bode_orders]
     tabs.append(spectra_tab(layout))
@@ -146,6 +156,9 @@ def default_blueprint(layout: RigLayout, scene: ModelScene | None = None,
                 *[rrb.Spatial3DView(name=m.title, origin=ent.mode(m.number))
                   for m in scene.modes],
                 name="Mode shapes"))
-    return rrb.Blueprint(rrb.Tabs(*tabs, active_tab=0),
-                         rrb.TimePanel(timeline=ent.SIM_TIME),
+    if not 0 <= active_tab < len(tabs):
+        raise ValueError(f"active_tab = {active_tab}: must be 0..{len(tabs) - 1}")
+    return rrb.Blueprint(rrb.Tabs(*tabs, active_tab=active_tab),
+                         rrb.TimePanel(timeline=ent.SIM_TIME,
+                                       play_state="following" if follow else None),
                          collapse_panels=False)
