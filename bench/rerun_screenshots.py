@@ -34,16 +34,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rerun", default=str(Path(sys.executable).with_name("rerun")))
     ap.add_argument("--window-size", default="1600x1000")
     args = ap.parse_args(argv)
-    import math
-
     from rig_nodes.model.config import load_rotor_config
+    from rig_nodes.model.modal import RAD_S_PER_RPM
     from rig_nodes.model.registry import build_model
     from rig_nodes.model.unbalance import default_unbalances
     from rig_nodes.viz import ViewOptions, export_bag
     from rig_nodes.viz.blueprint import RigLayout, default_blueprint
     from rig_nodes.viz.model_scene import build_model_scene
-    from rig_nodes.viz.sink import APPLICATION_ID
     from rig_nodes.viz.sim_bag import write_simulated_bag
+    from rig_nodes.viz.sink import APPLICATION_ID
 
     cfg = load_rotor_config(None)
     system = build_model("lumped", cfg)
@@ -55,10 +54,8 @@ def main(argv: list[str] | None = None) -> int:
     figures = {}
     for crit in CRITICAL_LP_RPM:
         start_rpm = crit - RAMP_RPM_S * RUN_S
-        rad = 2.0 * math.pi / 60.0
-
         def setpoint(t, start_rpm=start_rpm):
-            lp = (start_rpm + RAMP_RPM_S * t) * rad
+            lp = (start_rpm + RAMP_RPM_S * t) * RAD_S_PER_RPM
             return lp, RATIO * lp
         bag = args.out / f"runup_to_{crit:.0f}"
         # a small file: the viewer takes its screenshot after a few frames, and the
