@@ -68,8 +68,10 @@ def campbell_geometry(result: CampbellResult) -> CampbellGeometry:
             seg = pts[a:min(b + 1, len(pts))]
             for piece in _below(seg, y_max):
                 branches.append((j + 1, "forward" if fwd[a, j] else "backward", piece))
-    criticals = [(f"{c.lp_rpm:.0f} r/min, {c.order}x{c.excitation} "
-                  f"{'FW' if c.whirl == 'forward' else 'BW'} ({c.frequency_hz:.1f} Hz)",
+    # short labels (the speed is the x of the point, the Hz on the y ticks): long ones
+    # overlapped wherever two crossings are close
+    criticals = [(f"{c.lp_rpm:.0f} {c.order}x{c.excitation} "
+                  f"{'FW' if c.whirl == 'forward' else 'BW'}",
                   np.array([c.lp_rpm, c.frequency_hz * 60.0]))
                  for c in result.critical_speeds if c.frequency_hz * 60.0 <= y_max]
     return CampbellGeometry(branches, excitations, criticals, float(lp[-1]), y_max)
@@ -96,7 +98,13 @@ def nice_step(span: float, target: int = 6) -> float:
 def campbell_items(geo: CampbellGeometry) -> list[tuple[str, object]]:
     import rerun as rr
     root = ent.CAMPBELL
-    items: list[tuple[str, object]] = [(root, rr.Transform3D(mat3x3=ent.FLIP_Y))]
+    # Drawn with the frequency axis compressed to half the speed axis's length: at 1:1
+    # (c/min against r/min, y_max = 1.1 x 1.5 x x_max) the diagram stood tall and narrow
+    # in a landscape panel and its labels piled on each other.  Coordinates stay physical.
+    squash = 0.5 * geo.x_max / geo.y_max if geo.y_max > 0 else 1.0
+    flip = tuple(tuple(v * (squash if r == 1 else 1.0) for v in row)
+                 for r, row in enumerate(ent.FLIP_Y))
+    items: list[tuple[str, object]] = [(root, rr.Transform3D(mat3x3=flip))]
     # Grid and tick labels: 2-D views have no axes of their own.
     xs = np.arange(0.0, geo.x_max + 1e-9, nice_step(geo.x_max))
     ys = np.arange(0.0, geo.y_max + 1e-9, nice_step(geo.y_max))
