@@ -63,6 +63,7 @@ from rig_nodes.analysis.result import OrderTrackResult
 AMPLITUDE_BOUND_PCT = 1.0
 PHASE_BOUND_DEG = 1.0          # implied by the amplitude bound (asin(1 %) = 0.57 deg)
 FAR_BANDWIDTHS = 10.0          # lines farther apart than this x B: no contribution
+NYQUIST_SHARE = 0.8           # causal bound: pairs up to this x the output grid's Nyquist
 MEMORY_TIME = 0.77             # x 1 / |f_i - f_j|: how far back the split of two lines reaches
 
 
@@ -194,7 +195,9 @@ class CausalCloseOrderBound:
     `MIN_ROWS` estimates of a pair (0.8 s at the analyzer's 10 estimates/s), and
     while its record is shorter than the pair's memory time 0.77 / |f_i - f_j|
     (lines that run together: the split is still the prior's), there is no bound
-    (NaN) and the fixed separation rule (bandwidth.py) keeps deciding the flag.
+    (NaN) and the fixed separation rule (bandwidth.py) keeps deciding the flag; so
+    too for pairs the output grid cannot carry (separation above 0.8 x its Nyquist
+    frequency, 4 Hz at 10 estimates/s, where the phase between the lines aliases).
 
     Against the offline bound of the whole record the causal one has a free end
     where the offline one still sees the curvature to come: it is larger where a
@@ -276,13 +279,19 @@ class CausalCloseOrderBound:
         self.d2x = np.concatenate([self.d2x[1:], d2_new[None]])
         out = self._end_value()
         sep = np.abs(np.abs(f[pi]) - np.abs(f[pj]))
-        near = (sep < self.far_hz) & ~self.taken
+        # on a coarse output grid (the analyzer's 10 estimates/s) a separation near the
+        # grid's Nyquist frequency aliases to a small one: the grid cannot carry the bound
+        # of such a pair, and the fixed rule decides for it (below, as for young pairs)
+        grid = np.inf if not self.dt else NYQUIST_SHARE * 0.5 / self.dt
+        near = (sep < min(self.far_hz, grid)) & ~self.taken
+        aliased = (sep >= grid) & (sep < self.far_hz) & ~self.taken
         # too young: too few estimates, or a record shorter than the pair's memory time
         # (0.77 / separation: the split is still the prior's, e.g. lines run together)
         span = (c + 1) * self.dt
         young_pair = near & ((c < self.MIN_ROWS - 1) | (MEMORY_TIME * self.dt == 0.0)
                              | (MEMORY_TIME > span * np.maximum(sep, 1e-300)))
         out[~near | young_pair] = 0.0
+        young_pair |= aliased
         bound = np.zeros((self.k, self.c))
         np.add.at(bound, pi, out)
         young = np.zeros(self.k, dtype=bool)
