@@ -286,7 +286,8 @@ def _list_section(campaign, rows) -> list[str]:
              ("One row per case: the labels (fault kind, the case's labels) and the features "
              "a diagnosis would use (critical speeds; per order the largest amplitude over "
              "the probes: for run cases its steady level over the second half of the record, "
-             "for model cases the peak of the steady-state response)."), "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+             "for model cases the peak of the steady-state response)."), "",
+             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows[:MAX_TABLE_ROWS]:
         cells = [str(r["case"]), str(r.get("name", ""))]
         if campaign.kind == "run":

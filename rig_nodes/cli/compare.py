@@ -1,4 +1,4 @@
-"""``rig compare A B ...``: Bode/polar overlays and critical speeds of runs, bags, campaign cases."""
+"""``rig compare A B ...``: Bode/polar overlays and critical speeds of runs, bags, campaigns."""
 
 from __future__ import annotations
 

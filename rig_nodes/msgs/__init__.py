@@ -26,6 +26,8 @@ from rig_nodes.msgs.layouts import (
                                     ORDER_TRACK,
                                     ORDER_TRACK_ARRAY,
                                     ORDER_TRACK_ARRAY_TYPE,
+                                    ORDER_TRACK_ARRAY_V1,
+                                    ORDER_TRACK_V1,
                                     SAMPLE_BLOCK,
                                     SAMPLE_BLOCK_TYPE,
                                     SCHEDULE_STATE,
@@ -59,7 +61,8 @@ from rig_nodes.msgs.stamps import stamp_fields
 __all__ = [
     "CdrReader", "CdrWriter", "JOINT_STATE", "JOINT_STATE_TYPE", "JointStateData",
     "KEYPHASOR_EVENTS", "KEYPHASOR_EVENTS_TYPE", "KeyphasorData", "ORDER_TRACK",
-    "ORDER_TRACK_ARRAY", "ORDER_TRACK_ARRAY_TYPE", "OrderTrackArrayData",
+    "ORDER_TRACK_ARRAY", "ORDER_TRACK_ARRAY_TYPE", "ORDER_TRACK_ARRAY_V1", "ORDER_TRACK_V1",
+    "OrderTrackArrayData",
     "OrderTrackArrayEncoder", "OrderTrackRow", "SAMPLE_BLOCK", "SAMPLE_BLOCK_TYPE",
     "SCHEDULE_STATE", "SCHEDULE_STATE_TYPE", "SampleBlockData", "SampleBlockEncoder",
     "TRACK_FLOATS", "decode", "decode_joint_state", "decode_keyphasor_events",
