@@ -21,12 +21,13 @@ import numpy as np
 
 from rig_nodes.bag.info import BagInfo, bag_info
 from rig_nodes.bag.reader import BagReader
+from rig_nodes.contract import FAULTS, PROBES, ROSOUT, SCHEDULE_STATE, rig_name
 from rig_nodes.errors import RigError
 
-PROBES_TOPIC = "/rig/probes"
-ROSOUT_TOPIC = "/rosout"
-SCHEDULE_STATE_TOPIC = "/rig/schedule_state"
-FAULTS_TOPIC = "/rig/faults"
+PROBES_TOPIC = rig_name(PROBES)
+ROSOUT_TOPIC = ROSOUT
+SCHEDULE_STATE_TOPIC = rig_name(SCHEDULE_STATE)
+FAULTS_TOPIC = rig_name(FAULTS)
 GAP_FACTOR = 1.5
 _SCHEDULE_NAME = re.compile(r"schedule '([^']+)'")
 _READY = re.compile(r"ready: (?P<model>\w+) model, (?:rotor config (?P<config>[^,]+), )?.*"

@@ -15,11 +15,11 @@ from __future__ import annotations
 import json
 
 from rig_nodes.bag import QosProfile
-from rig_nodes.contract import WIRING, rig_name
+from rig_nodes.contract import FAULTS, WIRING, rig_name
 from rig_nodes.errors import RigError
 from rig_nodes.msgs.cdr import decode, encode
 
-FAULTS_TOPIC = rig_name("faults")
+FAULTS_TOPIC = rig_name(FAULTS)
 FAULTS_TYPE = next(w.type for w in WIRING if w.name == FAULTS_TOPIC)   # std_msgs/msg/String
 LATCHED_QOS = QosProfile(history="keep_last", depth=1, reliability="reliable",
                          durability="transient_local")
@@ -35,7 +35,7 @@ def encode_fault_labels(labels: list[dict], t: float) -> bytes:
     return encode({"data": labels_json(labels, t)}, STRING)
 
 
-def decode_fault_labels(raw: bytes, what: str = "/rig/faults") -> dict:
+def decode_fault_labels(raw: bytes, what: str = FAULTS_TOPIC) -> dict:
     """{"t": s, "faults": [...]}; RigError on anything else."""
     if len(raw) > MAX_LABEL_BYTES:
         raise RigError(f"{what}: {len(raw)} bytes: at most {MAX_LABEL_BYTES}")

@@ -106,10 +106,18 @@ class SimulatorBag:
 
     def __init__(self, path: Path, sim):
         from rig_nodes.bag import BagWriter, QosProfile
-        from rig_nodes.contract import SIMULATOR, WIRING, rig_name
+        from rig_nodes.contract import (
+            BLOCK_TOPICS,
+            CLOCK,
+            KEYPHASOR,
+            SHAFTS,
+            SIMULATOR,
+            WIRING,
+            rig_name,
+        )
         from rig_nodes.faults.labels import FAULTS_TOPIC, LATCHED_QOS
         from rig_nodes.msgs import SampleBlockEncoder
-        from rig_nodes.sim import SHAFT_CHANNELS, SHAFT_UNITS
+        from rig_nodes.sim import BLOCK_PRECISION, SHAFT_CHANNELS, SHAFT_UNITS
         self.sim = sim
         self.writer = BagWriter(path)
         offer = (QosProfile(history="keep_last", depth=10, reliability="reliable",
@@ -120,12 +128,13 @@ class SimulatorBag:
         units = {"probes": ["um"] * len(names["probes"]),
                  "bearing_forces": ["N"] * len(names["bearing_forces"]),
                  "shaft_block": list(SHAFT_UNITS)}
-        self.encoders = {k: SampleBlockEncoder(SIMULATOR, names[k], units[k]) for k in names}
+        # the node's precision per topic (float32 samples, the shaft block as a line)
+        self.encoders = {k: SampleBlockEncoder(SIMULATOR, names[k], units[k],
+                                               precision=BLOCK_PRECISION[k]) for k in names}
         # The simulator's topics with their types as the wiring table declares them.
         types = {w.name: w.type for w in WIRING if SIMULATOR in w.publishers}
-        topics = {k: rig_name(k) for k in ("probes", "bearing_forces", "shaft_block", "shafts",
-                                           "keyphasor")}
-        topics.update(clock="/clock", faults=FAULTS_TOPIC)
+        topics = {k: rig_name(k) for k in (*BLOCK_TOPICS, SHAFTS, KEYPHASOR)}
+        topics.update(clock=CLOCK, faults=FAULTS_TOPIC)
         self.ids = {k: self.writer.add_topic(
             name, types[name], (LATCHED_QOS,) if k == "faults" else offer)
             for k, name in topics.items()}

@@ -41,7 +41,8 @@ def test_bag_holds_the_simulators_samples_and_the_fault_labels(tmp_path):
     schedule = load_schedule("runup")
     want = np.vstack([sim.run(cfg.block_size, drive.block_setpoints(
         schedule, sim.time, cfg.block_size, cfg.dt)).probes_um for _ in range(5)])
-    assert np.array_equal(probes(result.bag), want)
+    # the node's precision: probes travel as float32 (rig_nodes.sim.BLOCK_PRECISION)
+    assert np.array_equal(probes(result.bag), want.astype(np.float32).astype(float))
     labels = [decode_fault_labels(m.data) for m in BagReader(result.bag).messages([FAULTS_TOPIC])]
     assert [lab["t"] for lab in labels] == [0.0, pytest.approx(0.3)]
     assert [lab["faults"][0]["active"] for lab in labels] == [False, True]
