@@ -126,4 +126,8 @@ def test_counter_rotating_run_meets_its_backward_1xhp_critical(spawn, tmp_path):
                if r[1] == "1xHP" and r[2] == probe]
         speed, amp, phase = min(pts, key=lambda p: abs(p[0] - c["measured_rpm"]))
         phasor[probe] = amp * np.exp(1j * np.radians(phase))
-    assert orbit_turn(phasor["D4_x"], phasor["D4_y"], speed * RAD_S_PER_RPM) < 0
+    # The tracker reports an order whose frequency is negative (1xHP of an HP turning
+    # backward) against the forward-turning carrier, -Psi_HP: its phasor is the conjugate
+    # of the one against Psi_HP (docs/orders_and_spectra.md), i.e. the same orbit turning
+    # at +|Omega| (Re(a e^{-i w t}) = Re(conj(a) e^{i w t})).
+    assert orbit_turn(phasor["D4_x"], phasor["D4_y"], abs(speed) * RAD_S_PER_RPM) < 0
