@@ -332,7 +332,8 @@ def test_every_interface_file_is_generated_and_every_generated_file_exists():
     assert sorted(listed) == on_disk
     assert on_disk == ["action/RunSchedule.action", "msg/KeyphasorEvents.msg",
                        "msg/OrderTrack.msg", "msg/OrderTrackArray.msg",
-                       "msg/SampleBlock.msg", "msg/ScheduleState.msg"]
+                       "msg/SampleBlock.msg", "msg/ScheduleState.msg",
+                       "srv/SetFaults.srv"]
 
 
 def test_package_xml_declares_an_interface_package_with_the_cmake_dependencies():
